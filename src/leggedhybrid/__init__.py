@@ -1,0 +1,12 @@
+"""leggedhybrid: planar legged robots as hybrid systems.
+
+    import leggedhybrid as lh
+    robot = lh.models.compass_gait(slope=0.0525)
+    system = robot.hybrid_system()
+    traj = lh.simulate(system, x0, (0, 10), "stance_ref")
+"""
+from . import hybrid, mechanics, models
+from .hybrid import HybridSystem, HybridTrajectory, simulate
+
+__version__ = "0.1.0"
+__all__ = ["mechanics", "hybrid", "models", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]

@@ -1,0 +1,256 @@
+"""Event-driven integration of a :class:`HybridSystem` (Sobotka 2.3, "Simulation").
+
+Each mode is integrated with ``scipy.integrate.solve_ivp``; every outgoing
+guard is an event function, so the crossing is located precisely (root finding
+on the dense output). At the crossing the reset is applied and integration
+restarts in the new mode. Rules:
+
+* a guard that is zero (within ``zero_tol``) at the start of a segment, e.g.
+  right after the reset that put it there, is not re-triggered until it has
+  left zero and crosses again;
+* a transition with ``fire_on_entry`` fires at once if its guard starts on the
+  firing side (a contact force that is already negative);
+* crossings where ``Transition.enabled`` is False are passed over;
+* chattering and Zeno sequences are bounded by ``max_events`` (status
+  ``"max_events"``); events where the guard crosses tangentially are marked
+  ``grazing``.
+
+With ``sensitivity=True`` the variational equations Phi' = (df/dx) Phi are
+integrated alongside and mapped across every event with the saltation matrix
+(Sobotka (4.10), with the time derivatives of guard and reset included)
+    Xi = Dg + (f+ - Dg f- - dg/dt) (ds/dx) / (ds/dx f- + ds/dt),
+so monodromy matrices need no finite differences of the flow.
+"""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .derivatives import derivative, jacobian
+from .system import HybridSystem, Reset, Transition
+from .trajectory import Event, HybridTrajectory, Segment
+
+__all__ = ["simulate"]
+
+
+def _check_state(x0, n_expected=None):
+    x0 = np.asarray(x0, dtype=float)
+    if x0.ndim != 1:
+        raise ValueError(f"x0 must be a 1-D state vector, got shape {x0.shape}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be finite, got {x0}")
+    if n_expected is not None and x0.size != n_expected:
+        raise ValueError(f"x0 must have {n_expected} components, got {x0.size}")
+    return x0
+
+
+class _Guard:
+    """Event function for solve_ivp with the masking rule at the segment start."""
+
+    def __init__(self, system: HybridSystem, tr: Transition, n: int, t_start: float, start_value: float):
+        self.system, self.tr, self.n = system, tr, n
+        self.t_start, self.start_value = t_start, start_value
+        self.terminal = True
+        self.direction = tr.direction
+
+    def __call__(self, t, y):
+        if t == self.t_start:
+            return self.start_value
+        return float(np.real(self.system.guard_value(self.tr, t, y[: self.n])))
+
+
+def _heading(system, tr, rhs, t, x, s0, dt=1e-7):
+    """Sign of ds/dt at a point where the guard is (nearly) zero."""
+    f = rhs(t, x)
+    h = dt * max(1.0, float(np.max(np.abs(x))))
+    s1 = float(np.real(system.guard_value(tr, t + h, x + h * f)))
+    return np.sign(s1 - s0)
+
+
+def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, stop_after: dict | None = None,
+             rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853", max_step: float = np.inf,
+             sensitivity: bool = False, seed=None, t0_sensitivity: bool = False, zero_tol: float = 1e-9,
+             grazing_tol: float = 1e-7, derivative_method: str = "complex") -> HybridTrajectory:
+    """Integrate ``system`` from ``x0`` in ``mode`` over ``t_span``.
+
+    Parameters
+    ----------
+    max_events:
+        bound on the number of transitions (chattering, Zeno); exceeding it ends
+        the run with status ``"max_events"``.
+    stop_after:
+        ``{transition_name: count}``: stop (status ``"stopped"``) right after the
+        count-th occurrence of that transition, e.g. ``{"exchange": 20}``.
+    sensitivity:
+        integrate trajectory sensitivities d x(t) / d seed, seeds being the
+        columns of ``seed`` (default: identity, i.e. d x / d x0); with
+        ``t0_sensitivity`` a last column for the initial time is appended.
+    """
+    if not isinstance(system, HybridSystem):
+        raise TypeError(f"system must be a HybridSystem, got {type(system).__name__}")
+    n_expected = len(system.state_names) if system.state_names else None
+    x0 = _check_state(x0, n_expected)
+    try:
+        t0, t1 = (float(v) for v in t_span)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_span must be a pair (t0, t1), got {t_span!r}") from None
+    if not (np.isfinite(t0) and np.isfinite(t1) and t1 >= t0):
+        raise ValueError(f"t_span must be finite with t1 >= t0, got {t_span!r}")
+    mode = system.mode(mode).name
+    if not isinstance(max_events, (int, np.integer)) or max_events < 1:
+        raise ValueError(f"max_events must be a positive integer, got {max_events!r}")
+    stop_after = dict(stop_after or {})
+    for k, v in stop_after.items():
+        system.transition(k)
+        if not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"stop_after[{k!r}] must be a positive integer, got {v!r}")
+    n = x0.size
+
+    # sensitivity seeds
+    S = None
+    if sensitivity:
+        S = np.eye(n) if seed is None else np.array(seed, dtype=float).reshape(n, -1)
+        if t0_sensitivity:
+            S = np.column_stack([S, -np.real(system.closed_loop(mode)(t0, x0))])
+    k = 0 if S is None else S.shape[1]
+
+    segments, events = [], []
+    counts: dict[str, int] = {}
+    t, x = t0, x0.copy()
+    status, message = "completed", ""
+    ignored = 0
+    while True:
+        rhs = system.closed_loop(mode)
+        outgoing = system.outgoing(mode)
+
+        # --- masking and immediate firing at the segment start
+        fire_now = None
+        guards = []
+        for tr in outgoing:
+            s0 = float(np.real(system.guard_value(tr, t, x)))
+            start = s0
+            if abs(s0) <= zero_tol:
+                head = _heading(system, tr, rhs, t, x, s0)
+                on_firing_side = (tr.direction == -1 and head < 0) or (tr.direction == 1 and head > 0)
+                if tr.fire_on_entry and on_firing_side:
+                    fire_now = fire_now or tr
+                if tr.direction == 0:
+                    start = head if head != 0 else 1.0
+                else:
+                    start = float(tr.direction)
+            elif tr.fire_on_entry and ((tr.direction == -1 and s0 < 0) or (tr.direction == 1 and s0 > 0)):
+                fire_now = fire_now or tr
+            guards.append(_Guard(system, tr, n, t, start))
+
+        if fire_now is not None:
+            tr_fired, t_e, x_minus, phi_minus = fire_now, t, x.copy(), (S.copy() if S is not None else None)
+        else:
+            if t >= t1:
+                break
+            if S is None:
+                fun = rhs
+                y0 = x
+            else:
+                def fun(tt, y, rhs=rhs):
+                    xx = y[:n]
+                    A = jacobian(lambda z: rhs(tt, z), xx, derivative_method)
+                    return np.concatenate([rhs(tt, xx), (A @ y[n:].reshape(n, k)).ravel()])
+                y0 = np.concatenate([x, S.ravel()])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", np.exceptions.ComplexWarning if hasattr(np, "exceptions")
+                                      else np.ComplexWarning)
+                sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards, dense_output=True,
+                                rtol=rtol, atol=atol, max_step=max_step)
+            segments.append(Segment(mode, sol.t, sol.y[:n], sol.sol, n))
+            if sol.status == -1:
+                status, message = "integration_failed", sol.message
+                t, x = float(sol.t[-1]), sol.y[:n, -1]
+                if S is not None:
+                    S = sol.y[n:, -1].reshape(n, k)
+                break
+            fired = [(i, te[0]) for i, te in enumerate(sol.t_events) if len(te)]
+            if not fired:
+                t, x = float(sol.t[-1]), sol.y[:n, -1]
+                if S is not None:
+                    S = sol.y[n:, -1].reshape(n, k)
+                break
+            i_ev, t_e = min(fired, key=lambda p: p[1])
+            tr_fired = outgoing[i_ev]
+            y_e = sol.y_events[i_ev][0]
+            x_minus = y_e[:n].copy()
+            phi_minus = y_e[n:].reshape(n, k) if S is not None else None
+            t_e = float(t_e)
+            if tr_fired.enabled is not None and not tr_fired.enabled(t_e, x_minus):
+                ignored += 1
+                if ignored > 50 * max_events:
+                    status, message = "max_events", f"guard {tr_fired.name!r} keeps crossing while disabled"
+                    t, x = t_e, x_minus
+                    break
+                t, x = t_e, x_minus
+                if S is not None:
+                    S = phi_minus
+                continue
+
+        # --- the event
+        f_minus = rhs(t_e, x_minus)
+        sdot = None
+        try:
+            sx = jacobian(lambda z: system.guard_value(tr_fired, t_e, z), x_minus, derivative_method)
+            st = float(derivative(lambda tt: system.guard_value(tr_fired, tt, x_minus), t_e, derivative_method))
+            sdot = float(np.real(sx @ f_minus + st))
+        except Exception:  # pragma: no cover - guards without derivatives
+            sx, st = None, None
+        grazing = sdot is not None and abs(sdot) < grazing_tol
+
+        if tr_fired.terminal is not None:
+            events.append(Event(t_e, tr_fired.name, mode, mode, x_minus, x_minus.copy(), None, grazing,
+                                {"terminal": tr_fired.terminal}))
+            status, message = tr_fired.terminal, f"{tr_fired.name} at t={t_e:.6g}"
+            t, x = t_e, x_minus
+            if S is not None:
+                S = phi_minus
+            break
+
+        r: Reset = system.apply_reset(tr_fired, t_e, x_minus)
+        ev = Event(t_e, tr_fired.name, mode, r.mode, x_minus, np.asarray(np.real(r.x), dtype=float),
+                   r.impulse, grazing, dict(r.info))
+        events.append(ev)
+        if r.status is not None:
+            status, message = r.status, r.info.get("message", f"{tr_fired.name} at t={t_e:.6g}: {r.status}")
+            t, x = t_e, ev.x_plus
+            if S is not None:
+                S = phi_minus
+            ev.target = mode if r.mode is None else r.mode
+            break
+
+        if S is not None:
+            if sx is None or abs(sdot) < 1e-14:
+                warnings.warn(f"sensitivity undefined at grazing event {tr_fired.name!r} (t={t_e:.6g})",
+                              RuntimeWarning, stacklevel=2)
+            Gx = jacobian(lambda z: system.apply_reset(tr_fired, t_e, z).x, x_minus, derivative_method)
+            Gt = derivative(lambda tt: system.apply_reset(tr_fired, tt, x_minus).x, t_e, derivative_method)
+            f_plus = system.closed_loop(r.mode)(t_e, ev.x_plus)
+            denom = float(np.real(sx @ f_minus + st))
+            Xi = Gx + np.outer(f_plus - Gx @ f_minus - Gt, sx) / denom
+            dtau = -(sx @ phi_minus) / denom
+            ev.saltation = np.real(Xi)
+            ev.dtau = np.real(dtau)
+            ev.dx_plus = np.real(Gx @ phi_minus + np.outer(Gx @ f_minus + Gt, dtau))
+            S = ev.saltation @ phi_minus
+
+        counts[tr_fired.name] = counts.get(tr_fired.name, 0) + 1
+        t, x, mode = t_e, ev.x_plus, r.mode
+        if not np.all(np.isfinite(x)):
+            status, message = "integration_failed", f"non-finite state after {tr_fired.name} at t={t_e:.6g}"
+            break
+        if tr_fired.name in stop_after and counts[tr_fired.name] >= stop_after[tr_fired.name]:
+            status, message = "stopped", f"{tr_fired.name} occurred {counts[tr_fired.name]} times"
+            break
+        if len(events) >= max_events:
+            status, message = "max_events", f"{len(events)} events reached max_events={max_events}"
+            break
+
+    return HybridTrajectory(segments, events, status, t, x, mode, message, sensitivity=S,
+                            seed=None if S is None else (np.eye(n) if seed is None else seed))

@@ -1,0 +1,161 @@
+"""Numeric model: generated, cached callables for everything the symbolic model defines.
+
+``compile_model(model)`` derives (only when the code cache misses):
+
+* M(q), h(q, q') = C q' + G, C(q, q'), G(q), B          (Sobotka (2.9), Hareide (14)-(18))
+* kinetic and potential energy U, V                    (Sobotka (2.5)-(2.6))
+* positions, Jacobians J = dr/dq and J_dot q' of every named point (Sobotka (2.13))
+* the contact wrench (R_x, R_y, T_z) from Newton-Euler  (Sobotka (2.23)-(2.24))
+
+and returns a :class:`CompiledModel` whose methods take numpy vectors
+``q``, ``qd``, ``qdd`` (shape ``(n,)`` or ``(n, N)`` for batches) and return
+whole matrices.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import sympy as sp
+
+from . import codegen
+from .lagrange import compare, derive_christoffel, derive_direct, energies
+from .model import MechanicalModel
+
+__all__ = ["CompiledModel", "compile_model"]
+
+DERIVATION_TOLERANCE = 1e-10
+
+
+def _symbolic_functions(model: MechanicalModel) -> dict:
+    """The sympy expressions of every generated function."""
+    christoffel = derive_christoffel(model)
+    direct = derive_direct(model)
+    worst = compare(model, christoffel, direct)
+    if worst > DERIVATION_TOLERANCE:
+        raise RuntimeError(f"model {model.name!r}: direct Lagrange and Christoffel derivations "
+                           f"disagree (relative difference {worst:.2e})")
+    q, qd, qdd = model.coordinates, model.velocities, model.accelerations
+    U, V = energies(model)
+    names = list(model.points)
+    P = sp.Matrix([[model.points[k][0], model.points[k][1]] for k in names]) if names else sp.zeros(0, 2)
+    J = sp.Matrix.vstack(*[model.point_jacobian(k) for k in names]) if names else sp.zeros(0, model.n)
+    Jd = sp.Matrix.vstack(*[model.point_bias(k) for k in names]) if names else sp.zeros(0, 1)
+    bodies = sp.Matrix([[b.position[0], b.position[1]] for b in model.bodies])
+    # Newton-Euler contact wrench: external force/moment the ground must supply.
+    R = sp.zeros(2, 1)
+    Tz = sp.Integer(0)
+    for b in model.bodies:
+        acc = (b.position.jacobian(q) * sp.Matrix(qdd)
+               + model.velocity(b.position).jacobian(q) * sp.Matrix(qd))
+        F = b.mass * (acc - model.gravity)
+        R += F
+        phi_dd = (sp.Matrix([b.angle]).jacobian(q) * sp.Matrix(qdd))[0]
+        Tz += b.position[0] * F[1] - b.position[1] * F[0] + b.inertia * phi_dd
+    wrench = sp.Matrix([R[0], R[1], Tz])
+    M, h = christoffel.M, christoffel.h
+    return {
+        "M": (("q", "p"), M),
+        "h": (("q", "qd", "p"), h),
+        "C": (("q", "qd", "p"), christoffel.C),
+        "G": (("q", "p"), christoffel.G),
+        "B": (("p",), model.actuation),
+        "energy": (("q", "qd", "p"), sp.Matrix([U, V])),
+        "points": (("q", "p"), P),
+        "point_jacobians": (("q", "p"), J),
+        "point_bias": (("q", "qd", "p"), Jd),
+        "dynamics": (("q", "qd", "p"), (M, h, J, Jd)),
+        "bodies": (("q", "p"), bodies),
+        "wrench": (("q", "qd", "qdd", "p"), wrench),
+    }
+
+
+class CompiledModel:
+    """Fast numeric evaluation of a :class:`MechanicalModel`.
+
+    Attributes ``build_seconds`` and ``origin`` (``"built"``, ``"disk"`` or
+    ``"memory"``) tell how the code was obtained.
+    """
+
+    def __init__(self, model: MechanicalModel, namespace: dict, origin: str, seconds: float):
+        self.model = model
+        self._ns = namespace
+        self.origin = origin
+        self.build_seconds = seconds
+        self.n = model.n
+        self.m = model.m
+        self.point_names = list(model.points)
+        self._point_index = {k: i for i, k in enumerate(self.point_names)}
+        self.default_parameters = np.array([float(v) for v in model.parameters.values()])
+        for name in ("M", "h", "C", "G", "B", "energy", "points", "point_jacobians",
+                     "point_bias", "dynamics", "bodies", "wrench"):
+            setattr(self, "_" + name, namespace[name])
+
+    # Each method takes the parameter vector p explicitly: one compiled model
+    # serves every parameter set (sweeps do not regenerate code).
+    def mass_matrix(self, q, p):
+        return self._M(q, p)
+
+    def bias(self, q, qd, p):
+        """h(q, q') = C(q, q') q' + G(q)."""
+        return self._h(q, qd, p)
+
+    def coriolis(self, q, qd, p):
+        return self._C(q, qd, p)
+
+    def gravity(self, q, p):
+        return self._G(q, p)
+
+    def actuation(self, p):
+        """B (n x m)."""
+        return np.asarray(self._B(p)).reshape(self.n, self.m)
+
+    def energy(self, q, qd, p):
+        """Array (U, V): kinetic and potential energy."""
+        return self._energy(q, qd, p)
+
+    def point_index(self, name: str) -> int:
+        try:
+            return self._point_index[name]
+        except KeyError:
+            raise ValueError(f"unknown point {name!r}; valid: {self.point_names}") from None
+
+    def points(self, q, p):
+        """Positions of all named points, shape (K, 2)."""
+        return self._points(q, p)
+
+    def point(self, name, q, p):
+        return self._points(q, p)[self.point_index(name)]
+
+    def point_jacobians(self, q, p):
+        """Stacked Jacobians, rows (point0 x, point0 y, point1 x, ...)."""
+        return self._point_jacobians(q, p)
+
+    def point_bias(self, q, qd, p):
+        """Stacked J_dot q' of all points."""
+        return self._point_bias(q, qd, p)
+
+    def dynamics(self, q, qd, p):
+        """(M, h, J_all, Jdot_qd_all) in one call with shared subexpressions."""
+        return self._dynamics(q, qd, p)
+
+    def bodies(self, q, p):
+        """Mass-centre positions, shape (bodies, 2)."""
+        return self._bodies(q, p)
+
+    def wrench(self, q, qd, qdd, p):
+        """Contact wrench (R_x, R_y, T_z about the origin) from Newton-Euler (Sobotka (2.24))."""
+        return self._wrench(q, qd, qdd, p)
+
+
+def compile_model(model: MechanicalModel) -> CompiledModel:
+    """Generated code for ``model``, from the on-disk cache when possible."""
+    t0 = time.perf_counter()
+    arg_groups = {"q": model.coordinates, "qd": model.velocities, "qdd": model.accelerations,
+                  "p": model.parameter_symbols}
+
+    def build() -> str:
+        return codegen.generate_source(_symbolic_functions(model), arg_groups)
+
+    ns, origin = codegen.load_or_build(model.name, model.fingerprint(), build)
+    return CompiledModel(model, ns, origin, time.perf_counter() - t0)

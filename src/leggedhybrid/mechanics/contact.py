@@ -1,0 +1,188 @@
+"""Contact modes: holonomic constraints, constrained dynamics, contact forces, ZMP.
+
+A contact mode is a set of constraint rows ``(point, axis)``: the point's
+horizontal (axis 0, no slip) or vertical (axis 1, no penetration) position is
+held fixed, ``c(q) = r_point[axis] - const = 0`` (Sobotka 2.2.2). Its Jacobian
+J = dc/dq and J_dot q' come from the generated point functions.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .compiled import CompiledModel
+
+__all__ = ["ContactMode", "ModeDynamics", "AffineDynamics"]
+
+AXES = {"x": 0, "y": 1, 0: 0, 1: 1}
+
+
+@dataclass(frozen=True)
+class ContactMode:
+    """A named contact situation x_d with its constraint rows.
+
+    ``rows`` holds ``(point_name, axis)`` pairs, axis ``"x"``/``0`` (tangential)
+    or ``"y"``/``1`` (normal). An empty tuple is flight.
+    """
+
+    name: str
+    code: int
+    rows: tuple = ()
+    description: str = ""
+
+    def __post_init__(self):
+        norm = []
+        for pt, ax in self.rows:
+            if ax not in AXES:
+                raise ValueError(f"contact mode {self.name!r}: axis must be 'x' or 'y', got {ax!r}")
+            norm.append((pt, AXES[ax]))
+        object.__setattr__(self, "rows", tuple(norm))
+
+    @property
+    def points(self) -> tuple[str, ...]:
+        seen = []
+        for pt, _ in self.rows:
+            if pt not in seen:
+                seen.append(pt)
+        return tuple(seen)
+
+
+@dataclass
+class AffineDynamics:
+    """q'' = a + b u and lambda = lam_a + lam_b u for one contact mode."""
+
+    a: np.ndarray
+    b: np.ndarray
+    lam_a: np.ndarray
+    lam_b: np.ndarray
+
+    def qdd(self, u):
+        return self.a + self.b @ np.asarray(u)
+
+    def forces(self, u):
+        return self.lam_a + self.lam_b @ np.asarray(u)
+
+
+@dataclass
+class ModeDynamics:
+    """Numeric dynamics of one contact mode of a compiled model with parameters ``p``.
+
+    ``free``/``fixed`` list the coordinates left free / held constant by the
+    constraints (e.g. xi and eta for the compass gait's reference-foot stance);
+    :meth:`reduced` gives the minimal-coordinate dynamics on ``free``.
+    """
+
+    compiled: CompiledModel
+    mode: ContactMode
+    p: np.ndarray
+    row_index: np.ndarray = field(init=False)
+    fixed: tuple = field(init=False)
+    free: tuple = field(init=False)
+
+    def __post_init__(self):
+        cm = self.compiled
+        self.row_index = np.array([2 * cm.point_index(pt) + ax for pt, ax in self.mode.rows], dtype=int)
+        fixed = []
+        for pt, ax in self.mode.rows:
+            j = cm.model.fixed_coordinate(pt, ax)
+            if j is not None:
+                fixed.append(j)
+        self.fixed = tuple(sorted(fixed))
+        self.free = tuple(j for j in range(cm.n) if j not in fixed)
+        self.B = np.asarray(cm.actuation(self.p), dtype=float)
+        self.row_labels = [f"{pt}.{'xy'[ax]}" for pt, ax in self.mode.rows]
+
+    @property
+    def n(self) -> int:
+        return self.compiled.n
+
+    @property
+    def name(self) -> str:
+        return self.mode.name
+
+    # ------------------------------------------------------------------ terms
+    def mass_matrix(self, q):
+        return self.compiled.mass_matrix(q, self.p)
+
+    def bias(self, q, qd):
+        return self.compiled.bias(q, qd, self.p)
+
+    def coriolis(self, q, qd):
+        return self.compiled.coriolis(q, qd, self.p)
+
+    def gravity(self, q):
+        return self.compiled.gravity(q, self.p)
+
+    def terms(self, q, qd):
+        """(M, h, J, J_dot q') of this mode."""
+        M, h, J, Jd = self.compiled.dynamics(q, qd, self.p)
+        return M, h, J[self.row_index], Jd[self.row_index]
+
+    def constraint_jacobian(self, q):
+        return self.compiled.point_jacobians(q, self.p)[self.row_index]
+
+    def constraint_bias(self, q, qd):
+        return self.compiled.point_bias(q, qd, self.p)[self.row_index]
+
+    # ----------------------------------------------------- constrained motion
+    def affine(self, q, qd) -> AffineDynamics:
+        """q'' and contact forces as affine functions of u.
+
+        lambda = (J M^-1 J^T)^-1 (J M^-1 h - J_dot q') - (J M^-1 J^T)^-1 J M^-1 B u
+        (Sobotka (2.15)); q'' = M^-1 (B u - h + J^T lambda) (Sobotka (2.14)).
+        """
+        M, h, J, Jd = self.terms(q, qd)
+        B = self.B
+        m = B.shape[1]
+        if J.shape[0] == 0:
+            sol = np.linalg.solve(M, np.column_stack([-h, B]))
+            empty = np.zeros((0,), dtype=sol.dtype)
+            return AffineDynamics(sol[:, 0], sol[:, 1:], empty, np.zeros((0, m), dtype=sol.dtype))
+        k = J.shape[0]
+        X = np.linalg.solve(M, np.column_stack([J.T, h, B]))   # M^-1 [J^T, h, B]
+        MiJt, Mih, MiB = X[:, :k], X[:, k], X[:, k + 1:]
+        A = J @ MiJt
+        L = np.linalg.solve(A, np.column_stack([J @ Mih - Jd, -(J @ MiB)]))
+        lam_a, lam_b = L[:, 0], L[:, 1:]
+        return AffineDynamics(-Mih + MiJt @ lam_a, MiB + MiJt @ lam_b, lam_a, lam_b)
+
+    def accelerations(self, q, qd, u=None):
+        aff = self.affine(q, qd)
+        return aff.a if u is None else aff.qdd(u)
+
+    def contact_forces(self, q, qd, u=None):
+        """Contact forces lambda, one per constraint row (``row_labels``)."""
+        aff = self.affine(q, qd)
+        return aff.lam_a if u is None else aff.forces(u)
+
+    def vector_field(self, x, u=None):
+        """x' = (q', q'') of this mode (fixed coordinates stay fixed)."""
+        n = self.n
+        q, qd = x[:n], x[n:]
+        return np.concatenate([qd, self.accelerations(q, qd, u)])
+
+    # --------------------------------------------------------- minimal form
+    def reduced(self, q, qd):
+        """(M_r, h_r, B_r) on the free coordinates, fixed velocities set to zero.
+
+        The constrained equations M_{x_d}(q) q'' + n_{x_d}(q, q') = u of Sobotka
+        (2.28), obtained from (2.14) when the constraints fix coordinates.
+        """
+        qd = np.array(qd, dtype=np.result_type(qd, float))
+        if self.fixed:
+            qd[list(self.fixed)] = 0.0
+        fr = list(self.free)
+        M = self.mass_matrix(q)
+        h = self.bias(q, qd)
+        return M[np.ix_(fr, fr)], h[fr], self.B[fr]
+
+    # ------------------------------------------------------------------ ZMP
+    def wrench(self, q, qd, u=None):
+        """Ground reaction (R_x, R_y, T_z about the origin) from Newton-Euler (2.23)."""
+        return self.compiled.wrench(q, qd, self.accelerations(q, qd, u), self.p)
+
+    def zmp(self, q, qd, u=None):
+        """r_zmp = T_z / R_y (Sobotka (2.24))."""
+        Rx, Ry, Tz = self.wrench(q, qd, u)
+        return Tz / Ry

@@ -1,0 +1,121 @@
+"""Euler-Lagrange equations M(q) q'' + C(q, q') q' + G(q) = B u, derived two ways.
+
+* :func:`derive_direct` applies the Euler-Lagrange equations (Sobotka (2.6)-(2.9))
+  to the Lagrangian L = U - V literally: M is the Hessian of U in q', and the
+  bias h = C q' + G is what remains of d/dt dL/dq' - dL/dq with q'' = 0.
+* :func:`derive_christoffel` builds M from the body Jacobians,
+  M = sum m Jv^T Jv + I Jw^T Jw, the Coriolis matrix from the Christoffel
+  symbols of M (Hareide (15)-(16)) and G = dV/dq (Hareide (17)).
+
+:func:`compare` checks the two against each other at random configurations; the
+model build refuses to continue if they disagree.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from .model import MechanicalModel
+
+__all__ = ["EquationsOfMotion", "derive_direct", "derive_christoffel", "compare", "energies"]
+
+
+@dataclass
+class EquationsOfMotion:
+    """Symbolic M(q), h(q, q') = C q' + G, and where available C and G."""
+
+    M: sp.Matrix
+    h: sp.Matrix
+    C: sp.Matrix | None = None
+    G: sp.Matrix | None = None
+
+
+def _light_simplify(e: sp.Expr) -> sp.Expr:
+    """Cheap simplification that keeps generated code short (sin^2 + cos^2 = 1)."""
+    e = sp.expand(e)
+    try:
+        return sp.trigsimp(e)
+    except Exception:  # pragma: no cover - trigsimp robustness
+        return e
+
+
+def energies(model: MechanicalModel) -> tuple[sp.Expr, sp.Expr]:
+    """Kinetic energy U(q, q') and potential energy V(q) (Sobotka (2.5)-(2.6))."""
+    qd = sp.Matrix(model.velocities)
+    U = sp.Integer(0)
+    V = sp.Integer(0)
+    for b in model.bodies:
+        v = model.velocity(b.position)
+        w = (sp.Matrix([b.angle]).jacobian(model.coordinates) * qd)[0]
+        U += sp.Rational(1, 2) * b.mass * (v.T * v)[0] + sp.Rational(1, 2) * b.inertia * w**2
+        V += -b.mass * (model.gravity.T * b.position)[0]
+    return U, V
+
+
+def derive_direct(model: MechanicalModel, simplify: bool = True) -> EquationsOfMotion:
+    """Euler-Lagrange equations from L = U - V, term by term (Sobotka (2.8))."""
+    q, qd, qdd = model.coordinates, model.velocities, model.accelerations
+    U, V = energies(model)
+    L = U - V
+    n = model.n
+    eqs = []
+    for i in range(n):
+        dL_dqd = sp.diff(L, qd[i])
+        ddt = sum(sp.diff(dL_dqd, q[j]) * qd[j] + sp.diff(dL_dqd, qd[j]) * qdd[j] for j in range(n))
+        eqs.append(ddt - sp.diff(L, q[i]))
+    eqs = sp.Matrix(eqs)
+    M = eqs.jacobian(qdd)
+    h = eqs.subs({a: 0 for a in qdd})
+    if simplify:
+        M = M.applyfunc(_light_simplify)
+        h = h.applyfunc(_light_simplify)
+    return EquationsOfMotion(M=M, h=h)
+
+
+def derive_christoffel(model: MechanicalModel, simplify: bool = True) -> EquationsOfMotion:
+    """Matrix form: M from Jacobians, C from Christoffel symbols, G = dV/dq.
+
+    c_ijk = 1/2 (dm_kj/dq_i + dm_ki/dq_j - dm_ij/dq_k)   (Hareide (15))
+    C(k, j) = sum_i c_ijk q'_i                           (Hareide (16))
+    g_k = dV/dq_k                                        (Hareide (17))
+    """
+    q, qd = model.coordinates, model.velocities
+    n = model.n
+    M = sp.zeros(n, n)
+    for b in model.bodies:
+        Jv = b.position.jacobian(q)
+        Jw = sp.Matrix([b.angle]).jacobian(q)
+        M += b.mass * Jv.T * Jv + b.inertia * Jw.T * Jw
+    if simplify:
+        M = M.applyfunc(_light_simplify)
+    dM = [M.diff(qk) for qk in q]
+    C = sp.zeros(n, n)
+    for k in range(n):
+        for j in range(n):
+            C[k, j] = sum(sp.Rational(1, 2) * (dM[i][k, j] + dM[j][k, i] - dM[k][i, j]) * qd[i] for i in range(n))
+    _, V = energies(model)
+    G = sp.Matrix([sp.diff(V, qk) for qk in q])
+    if simplify:
+        C = C.applyfunc(_light_simplify)
+        G = G.applyfunc(_light_simplify)
+    return EquationsOfMotion(M=M, h=C * sp.Matrix(qd) + G, C=C, G=G)
+
+
+def compare(model: MechanicalModel, a: EquationsOfMotion, b: EquationsOfMotion,
+            samples: int = 4, seed: int = 0) -> float:
+    """Largest relative difference of M and h between two derivations at random states."""
+    rng = np.random.default_rng(seed)
+    syms = list(model.coordinates) + list(model.velocities) + list(model.parameter_symbols)
+    fa = sp.lambdify(syms, [a.M, a.h], "numpy")
+    fb = sp.lambdify(syms, [b.M, b.h], "numpy")
+    pvals = [float(v) for v in model.parameters.values()]
+    worst = 0.0
+    for _ in range(samples):
+        vals = list(rng.uniform(-2, 2, 2 * model.n)) + pvals
+        Ma, ha = (np.asarray(x, float) for x in fa(*vals))
+        Mb, hb = (np.asarray(x, float) for x in fb(*vals))
+        scale = max(1.0, np.abs(Ma).max(), np.abs(ha).max())
+        worst = max(worst, np.abs(Ma - Mb).max() / scale, np.abs(ha - hb).max() / scale)
+    return worst

@@ -1,0 +1,5 @@
+"""Robot models: geometry, published default parameters, contact modes, guards, resets."""
+from .base import Parameter, Robot
+from .compass_gait import CompassGait, compass_gait
+
+__all__ = ["Robot", "Parameter", "CompassGait", "compass_gait"]
