@@ -61,6 +61,40 @@ class _Guard:
         return float(np.real(self.system.guard_value(self.tr, t, y[: self.n])))
 
 
+class _GuardRate:
+    """Non-terminal event ds/dt = 0 at a guard's extremum (grazing detection).
+
+    A guard that dips through zero and back within one integrator step is not
+    seen by the sign test at step ends; its extremum is, and the missed crossing
+    is then located on the dense output.
+    """
+
+    def __init__(self, system: HybridSystem, tr: Transition, rhs, n: int):
+        self.system, self.tr, self.rhs, self.n = system, tr, rhs, n
+        self.terminal = False
+        self.direction = -tr.direction   # a minimum of s for direction -1, a maximum for +1
+
+    def __call__(self, t, y):
+        x = y[: self.n]
+        f = np.real(self.rhs(t, x))
+        h = 1e-7 * max(1.0, float(np.max(np.abs(x))))
+        g = self.system.guard_value
+        return float(np.real(g(self.tr, t + h, x + h * f) - g(self.tr, t - h, x - h * f)) / (2 * h))
+
+
+def _missed_crossing(system, tr, sol, t_ext, n, t_start):
+    """Time of a crossing hidden inside a step before the extremum at ``t_ext`` (or None)."""
+    from scipy.optimize import brentq
+    s = lambda tt: float(np.real(system.guard_value(tr, tt, sol.sol(tt)[:n])))  # noqa: E731
+    if tr.direction * s(t_ext) <= 0:
+        return None        # the extremum is not on the firing side: no crossing
+    ts = sol.t[sol.t < t_ext]
+    t_a = float(ts[-1]) if len(ts) else t_start
+    if t_a <= t_start or tr.direction * s(t_a) > 0:
+        return None        # already on the firing side before: a normal event handles it
+    return brentq(s, t_a, t_ext, xtol=1e-14, rtol=1e-14)
+
+
 def _heading(system, tr, rhs, t, x, s0, dt=1e-7):
     """Sign of ds/dt at a point where the guard is (nearly) zero."""
     f = rhs(t, x)
@@ -72,17 +106,25 @@ def _heading(system, tr, rhs, t, x, s0, dt=1e-7):
 def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, stop_after: dict | None = None,
              rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853", max_step: float = np.inf,
              sensitivity: bool = False, seed=None, t0_sensitivity: bool = False, zero_tol: float = 1e-9,
-             grazing_tol: float = 1e-7, derivative_method: str = "complex") -> HybridTrajectory:
+             grazing_tol: float = 1e-6, detect_grazing: bool = False,
+             chatter_count: int = 5, chatter_time: float = 1e-9,
+             derivative_method: str = "complex") -> HybridTrajectory:
     """Integrate ``system`` from ``x0`` in ``mode`` over ``t_span``.
 
     Parameters
     ----------
     max_events:
-        bound on the number of transitions (chattering, Zeno); exceeding it ends
-        the run with status ``"max_events"``.
+        bound on the number of transitions; exceeding it ends the run with
+        status ``"max_events"``. So does chattering: ``chatter_count`` events
+        within ``chatter_time`` seconds (a Zeno accumulation).
     stop_after:
         ``{transition_name: count}``: stop (status ``"stopped"``) right after the
         count-th occurrence of that transition, e.g. ``{"exchange": 20}``.
+    detect_grazing:
+        also watch every guard's extremum, so crossings that dip through zero
+        and back within one integrator step (near-grazing contacts) are found.
+    grazing_tol:
+        an event is marked ``grazing`` when |ds/dt| < grazing_tol |ds/dx| |f|.
     sensitivity:
         integrate trajectory sensitivities d x(t) / d seed, seeds being the
         columns of ``seed`` (default: identity, i.e. d x / d x0); with
@@ -136,13 +178,15 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 on_firing_side = (tr.direction == -1 and head < 0) or (tr.direction == 1 and head > 0)
                 if tr.fire_on_entry and on_firing_side:
                     fire_now = fire_now or tr
-                if tr.direction == 0:
-                    start = head if head != 0 else 1.0
-                else:
-                    start = float(tr.direction)
+                # Start value = the side the guard heads to: a guard heading away from its
+                # firing side is watched as usual; one heading into it (or staying at zero)
+                # is held on the firing side, so it fires only after leaving and coming back.
+                start = float(head) if head != 0 else float(tr.direction or 1)
             elif tr.fire_on_entry and ((tr.direction == -1 and s0 < 0) or (tr.direction == 1 and s0 > 0)):
                 fire_now = fire_now or tr
             guards.append(_Guard(system, tr, n, t, start))
+        rates = [_GuardRate(system, tr, rhs, n) for tr in outgoing if tr.direction != 0] if detect_grazing else []
+        rate_of = [i for i, tr in enumerate(outgoing) if tr.direction != 0] if detect_grazing else []
 
         if fire_now is not None:
             tr_fired, t_e, x_minus, phi_minus = fire_now, t, x.copy(), (S.copy() if S is not None else None)
@@ -161,7 +205,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", np.exceptions.ComplexWarning if hasattr(np, "exceptions")
                                       else np.ComplexWarning)
-                sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards, dense_output=True,
+                sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards + rates, dense_output=True,
                                 rtol=rtol, atol=atol, max_step=max_step)
             segments.append(Segment(mode, sol.t, sol.y[:n], sol.sol, n))
             if sol.status == -1:
@@ -170,7 +214,15 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 if S is not None:
                     S = sol.y[n:, -1].reshape(n, k)
                 break
-            fired = [(i, te[0]) for i, te in enumerate(sol.t_events) if len(te)]
+            fired = [(i, te[0]) for i, te in enumerate(sol.t_events[: len(guards)]) if len(te)]
+            for j, i_tr in enumerate(rate_of):
+                for t_ext in sol.t_events[len(guards) + j]:
+                    if fired and t_ext >= min(p[1] for p in fired):
+                        break
+                    t_miss = _missed_crossing(system, outgoing[i_tr], sol, float(t_ext), n, t)
+                    if t_miss is not None:
+                        fired.append((i_tr, t_miss))
+                        break
             if not fired:
                 t, x = float(sol.t[-1]), sol.y[:n, -1]
                 if S is not None:
@@ -178,7 +230,11 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 break
             i_ev, t_e = min(fired, key=lambda p: p[1])
             tr_fired = outgoing[i_ev]
-            y_e = sol.y_events[i_ev][0]
+            y_e = sol.y_events[i_ev][0] if len(sol.t_events[i_ev]) and sol.t_events[i_ev][0] == t_e else sol.sol(t_e)
+            if t_e < sol.t[-1]:   # a recovered crossing: cut the segment there
+                keep = sol.t < t_e
+                segments[-1] = Segment(mode, np.append(sol.t[keep], t_e),
+                                       np.column_stack([sol.y[:n, keep], y_e[:n]]), sol.sol, n)
             x_minus = y_e[:n].copy()
             phi_minus = y_e[n:].reshape(n, k) if S is not None else None
             t_e = float(t_e)
@@ -202,7 +258,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             sdot = float(np.real(sx @ f_minus + st))
         except Exception:  # pragma: no cover - guards without derivatives
             sx, st = None, None
-        grazing = sdot is not None and abs(sdot) < grazing_tol
+        grazing = sdot is not None and abs(sdot) < grazing_tol * max(
+            1e-300, float(np.linalg.norm(np.real(sx))) * float(np.linalg.norm(np.real(f_minus))))
 
         if tr_fired.terminal is not None:
             events.append(Event(t_e, tr_fired.name, mode, mode, x_minus, x_minus.copy(), None, grazing,
@@ -250,6 +307,11 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             break
         if len(events) >= max_events:
             status, message = "max_events", f"{len(events)} events reached max_events={max_events}"
+            break
+        if len(events) > chatter_count and events[-1].t - events[-1 - chatter_count].t < chatter_time:
+            status = "max_events"
+            message = (f"chattering: {chatter_count} events within {chatter_time:g} s before t={t_e:.9g} "
+                       f"(Zeno accumulation or a persistent grazing contact)")
             break
 
     return HybridTrajectory(segments, events, status, t, x, mode, message, sensitivity=S,

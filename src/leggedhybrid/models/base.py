@@ -59,6 +59,15 @@ class Robot:
     contact_modes: list = []
     contact_points: tuple = ()
     ground_tolerance = 1e-8
+    #: drawing: pairs of named points joined by links, and points drawn as masses
+    skeleton: tuple = ()
+    mass_points: tuple = ()
+    #: coordinates that locate the robot in the plane (left out of default phase portraits)
+    base_coordinates: tuple = ()
+    #: inclination of the walking plane used to draw in the world frame (rad)
+    @property
+    def slope(self) -> float:
+        return float(self.params.get("slope", 0.0))
 
     def __init__(self, **params):
         specs = {s.name: s for s in self.parameter_specs}

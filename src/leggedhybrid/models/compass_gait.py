@@ -57,6 +57,9 @@ class CompassGait(Robot):
         ContactMode("stance_other", -1, (("foot2", "x"), ("foot2", "y")), "other foot on the ground (2.29)"),
     ]
     contact_points = ("foot1", "foot2")
+    skeleton = (("foot1", "hip"), ("hip", "foot2"))
+    mass_points = ("com1", "hip", "com2")
+    base_coordinates = ("xi", "eta")
     #: horizontal foot distance (in leg lengths) below which the legs are passing each other
     passing_tolerance = 1e-6
 

@@ -1,0 +1,164 @@
+"""Computed torque and partial feedback linearisation tracking (Sobotka 3.2.2).
+
+In every contact mode the constrained accelerations are affine in the input,
+q'' = a(x) + b(x) u (from (2.14)-(2.15)). For outputs y = S q (the actuated
+joints beta) the feedback u = (S b)^-1 (v - S a) gives y'' = v (3.1)/(3.2), and
+
+    v = y_d'' + K_D (y_d' - y') + K_P (y_d - y)                         (3.3)
+
+makes y track y_d. When the mode is fully actuated this is the computed torque
+controller u = M v + n of (3.1); otherwise the passive coordinates alpha follow
+the internal dynamics f_int of (3.2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Protocol
+
+import numpy as np
+
+__all__ = ["Reference", "CosineReference", "SineReference", "PFLTracking", "ComputedTorque", "Saturated"]
+
+
+class Reference(Protocol):
+    """Desired outputs: ``reference(t) -> (y_d, y_d', y_d'')``."""
+
+    def __call__(self, t) -> tuple: ...
+
+
+@dataclass
+class CosineReference:
+    """y_d = offset + A cos(omega t + phase), e.g. beta_d = pi + A cos(omega t) (3.6)."""
+
+    offset: float
+    amplitude: float
+    omega: float
+    phase: float = 0.0
+
+    def __call__(self, t):
+        w, A = self.omega, self.amplitude
+        c, s = np.cos(w * t + self.phase), np.sin(w * t + self.phase)
+        return (np.atleast_1d(self.offset + A * c), np.atleast_1d(-A * w * s), np.atleast_1d(-A * w * w * c))
+
+
+@dataclass
+class SineReference:
+    """y_d = offset + A sin(omega t + phase), e.g. the monoped's beta_d = pi/2 + A sin(omega t)."""
+
+    offset: float
+    amplitude: float
+    omega: float
+    phase: float = 0.0
+
+    def __call__(self, t):
+        w, A = self.omega, self.amplitude
+        c, s = np.cos(w * t + self.phase), np.sin(w * t + self.phase)
+        return (np.atleast_1d(self.offset + A * s), np.atleast_1d(A * w * c), np.atleast_1d(-A * w * w * s))
+
+
+def _gain(K, k, name):
+    K = np.asarray(K, dtype=float)
+    if K.ndim == 0:
+        K = K * np.eye(k)
+    elif K.ndim == 1:
+        K = np.diag(K)
+    if K.shape != (k, k):
+        raise ValueError(f"{name} must be a scalar, a length-{k} vector or a {k}x{k} matrix, got shape {K.shape}")
+    if not np.all(np.isfinite(K)):
+        raise ValueError(f"{name} must be finite")
+    return K
+
+
+class PFLTracking:
+    """Partial feedback linearisation tracking of joint references, for any robot.
+
+    Parameters
+    ----------
+    robot:
+        a :class:`~leggedhybrid.models.Robot`.
+    outputs:
+        coordinate names (or indices) to track, e.g. ``["beta"]``; there must be
+        as many as inputs.
+    reference:
+        ``reference(t) -> (y_d, y_d', y_d'')``.
+    Kp, Kd:
+        gains of (3.3) (thesis: K_P = 100, K_D = 10 sqrt 2).
+    modes:
+        modes in which the controller acts (default: all); elsewhere u = 0.
+    """
+
+    def __init__(self, robot, outputs, reference: Callable, Kp=100.0, Kd=10 * np.sqrt(2), modes=None):
+        self.robot = robot
+        names = robot.coordinates
+        idx = []
+        for o in outputs:
+            if isinstance(o, str):
+                if o not in names:
+                    raise ValueError(f"unknown output coordinate {o!r}; valid: {names}")
+                idx.append(names.index(o))
+            else:
+                if not 0 <= int(o) < len(names):
+                    raise ValueError(f"output index {o} out of range 0..{len(names) - 1}")
+                idx.append(int(o))
+        m = robot.compiled.m
+        if len(idx) != m:
+            raise ValueError(f"outputs must name {m} coordinate(s) (one per input), got {len(idx)}")
+        self.outputs = idx
+        self.reference = reference
+        self.Kp = _gain(Kp, len(idx), "Kp")
+        self.Kd = _gain(Kd, len(idx), "Kd")
+        self.modes = None if modes is None else {robot.contact_mode(mm).name for mm in modes}
+
+    def v(self, t, x):
+        """Outer loop (3.3): v = y_d'' + K_D (y_d' - y') + K_P (y_d - y)."""
+        n = self.robot.n
+        y, yd = x[self.outputs], x[n:][self.outputs]
+        r, rd, rdd = self.reference(t)
+        return rdd + self.Kd @ (rd - yd) + self.Kp @ (r - y)
+
+    def __call__(self, t, x, mode):
+        if self.modes is not None and mode not in self.modes:
+            return np.zeros(self.robot.compiled.m, dtype=np.result_type(x, float))
+        n = self.robot.n
+        aff = self.robot.dynamics(mode).affine(x[:n], x[n:])
+        Sb = aff.b[self.outputs]
+        return np.linalg.solve(Sb, self.v(t, x) - aff.a[self.outputs])
+
+
+class ComputedTorque(PFLTracking):
+    """Computed torque u = B_r^-1 (M_r v + n_r) for a fully actuated mode (3.1).
+
+    Equivalent to :class:`PFLTracking` there; kept as the thesis's explicit
+    formula (and tested against it).
+    """
+
+    def __call__(self, t, x, mode):
+        if self.modes is not None and mode not in self.modes:
+            return np.zeros(self.robot.compiled.m, dtype=np.result_type(x, float))
+        n = self.robot.n
+        dyn = self.robot.dynamics(mode)
+        M, h, B = dyn.reduced(x[:n], x[n:])
+        free = list(dyn.free)
+        if sorted(self.outputs) != free or B.shape[0] != B.shape[1]:
+            raise ValueError(f"computed torque needs a fully actuated mode with all free coordinates as "
+                             f"outputs; mode {mode!r} has free coordinates {free}, outputs {self.outputs}")
+        order = [free.index(i) for i in self.outputs]
+        v = np.empty(len(free), dtype=np.result_type(x, float))
+        v[order] = self.v(t, x)
+        return np.linalg.solve(B, M @ v + h)
+
+
+class Saturated:
+    """Clip a controller's torques to |u_i| <= limit_i (complex-step safe)."""
+
+    def __init__(self, controller: Callable, limit):
+        lim = np.asarray(limit, dtype=float)
+        if np.any(~np.isfinite(lim)) or np.any(lim <= 0):
+            raise ValueError(f"limit must be positive and finite, got {limit!r}")
+        self.controller, self.limit = controller, lim
+
+    def __call__(self, t, x, mode):
+        u = np.asarray(self.controller(t, x, mode))
+        lim = np.broadcast_to(self.limit, u.shape)
+        inside = np.abs(np.real(u)) <= lim
+        return np.where(inside, u, np.sign(np.real(u)) * lim)
