@@ -122,8 +122,20 @@ def test_landing_flat_on_both_feet_from_flight_is_unmodelled(cg):
 
 
 def test_falling_is_a_result(cg):
-    traj = lh.simulate(cg.hybrid_system(), cg.stance_state(np.pi - 0.3, 0.5, 0.0), (0, 5), "stance_ref")
+    """Upside down in flight, the hip reaches the ground first: status 'fell'."""
+    x0 = np.array([0, 1.2, -np.pi / 2 + 0.1, np.pi - 0.2, 0, 0, 0, 0])
+    traj = lh.simulate(cg.hybrid_system(), x0, (0, 5), "flight")
     assert traj.status == "fell"
+    assert cg.height("hip", traj.final_state) == pytest.approx(0, abs=1e-9)
+
+
+def test_toppling_pendulum_that_would_slide_is_reported(cg):
+    """A stance leg falling over reaches R_y = 0 with R_x != 0: it can only slide, which is not modelled."""
+    x0 = np.array([0, 0, np.pi / 2 + 0.05, np.pi + 0.3, 0, 0, 0, 0])
+    traj = lh.simulate(cg.hybrid_system(), x0, (0, 5), "stance_ref")
+    assert traj.status == "unmodelled_contact" and "slide" in traj.message
+    Rx, Ry = cg.dynamics("stance_ref").contact_forces(traj.final_state[:4], traj.final_state[4:], np.zeros(1))
+    assert abs(Ry) < 1e-8 and abs(Rx) > 1.0
 
 
 def test_liftoff_when_contact_force_vanishes(cg):

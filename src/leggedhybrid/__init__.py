@@ -5,8 +5,8 @@
     system = robot.hybrid_system()
     traj = lh.simulate(system, x0, (0, 10), "stance_ref")
 """
-from . import analysis, control, hybrid, mechanics, models
+from . import analysis, control, hybrid, io, mechanics, models
 from .hybrid import HybridSystem, HybridTrajectory, simulate
 
 __version__ = "0.1.0"
-__all__ = ["mechanics", "hybrid", "models", "control", "analysis", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]
+__all__ = ["mechanics", "hybrid", "models", "control", "analysis", "io", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]

@@ -95,12 +95,40 @@ def _missed_crossing(system, tr, sol, t_ext, n, t_start):
     return brentq(s, t_a, t_ext, xtol=1e-14, rtol=1e-14)
 
 
-def _heading(system, tr, rhs, t, x, s0, dt=1e-7):
-    """Sign of ds/dt at a point where the guard is (nearly) zero."""
-    f = rhs(t, x)
-    h = dt * max(1.0, float(np.max(np.abs(x))))
-    s1 = float(np.real(system.guard_value(tr, t + h, x + h * f)))
-    return np.sign(s1 - s0)
+def _heading(system, tr, rhs, t, x, s0):
+    """Sign of the guard's motion from a point where it is (nearly) zero; 0 if unclear.
+
+    Integrates the mode briefly (1e-5 s, then 1e-4 s, 1e-3 s until the change is
+    resolved), so a guard with zero rate but nonzero acceleration or jerk, like
+    a foot at the instant of lift-off, is still resolved.
+    """
+    scale = 1e-13 * (1.0 + abs(s0) + float(np.max(np.abs(x))))
+    for h in (1e-5, 1e-4, 1e-3):
+        sol = solve_ivp(lambda tt, y: np.real(rhs(tt, y)), (t, t + h), np.real(x), method="DOP853",
+                        rtol=1e-12, atol=1e-14)
+        s1 = float(np.real(system.guard_value(tr, t + h, sol.y[:, -1])))
+        if abs(s1 - s0) > scale:
+            return np.sign(s1 - s0)
+    return 0.0
+
+
+def _past_root(system, tr, sol, t_e, n, t_end):
+    """Move a located crossing just past the root, onto the firing side.
+
+    The root finder may return a point a rounding error short of the surface
+    (a contact force of +1e-12 at a lift-off); starting the next mode there
+    would make it cross straight back.
+    """
+    def side(tt):
+        return tr.direction * float(np.real(system.guard_value(tr, tt, sol.sol(tt)[:n])))
+    if tr.direction == 0 or side(t_e) >= 0:
+        return t_e
+    d = 4 * np.finfo(float).eps * max(1.0, abs(t_e))
+    while d < 1e-9 * max(1.0, abs(t_e)) and t_e + d <= t_end:
+        if side(t_e + d) >= 0:
+            return t_e + d
+        d *= 2
+    return t_e
 
 
 def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, stop_after: dict | None = None,
@@ -230,7 +258,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 break
             i_ev, t_e = min(fired, key=lambda p: p[1])
             tr_fired = outgoing[i_ev]
-            y_e = sol.y_events[i_ev][0] if len(sol.t_events[i_ev]) and sol.t_events[i_ev][0] == t_e else sol.sol(t_e)
+            t_e = _past_root(system, tr_fired, sol, float(t_e), n, float(sol.t[-1]) + 1e-9)
+            y_e = sol.sol(t_e)
             if t_e < sol.t[-1]:   # a recovered crossing: cut the segment there
                 keep = sol.t < t_e
                 segments[-1] = Segment(mode, np.append(sol.t[keep], t_e),

@@ -17,6 +17,7 @@ class Segment:
     x: np.ndarray            # shape (n, len(t))
     sol: object = None       # scipy OdeSolution over [t[0], t[-1]] (state and sensitivity)
     n: int = 0
+    transform: object = None  # optional map applied to states read from this segment
 
     @property
     def t_start(self) -> float:
@@ -31,7 +32,12 @@ class Segment:
         if self.sol is None or self.t_end == self.t_start:
             idx = np.clip(np.searchsorted(self.t, t), 0, len(self.t) - 1)
             return self.x[:, idx]
-        return self.sol(t)[: self.n]
+        x = self.sol(t)[: self.n]
+        if self.transform is None:
+            return x
+        if x.ndim == 1:
+            return self.transform(x)
+        return np.column_stack([self.transform(c) for c in x.T])
 
     def sensitivity(self, t):
         """Trajectory sensitivity Phi(t) (n x k) inside the segment, if integrated."""
@@ -123,6 +129,28 @@ class HybridTrajectory:
     def __call__(self, t):
         """State at time ``t`` (right-continuous at events)."""
         return self.segment_at(float(t))(float(t))
+
+    def relabelled(self, maps: dict) -> "HybridTrajectory":
+        """The same run with the states of some modes mapped, ``{mode: x -> x'}``.
+
+        E.g. ``{"stance_other": robot.T_feet}`` shows a walk in stance-leg
+        coordinates (Sobotka Fig. 3.6). Sensitivities are not carried over.
+        """
+        def m(mode):
+            return maps.get(mode)
+
+        def apply(f, x):
+            return x if f is None else np.asarray(f(x))
+
+        segs = []
+        for s in self.segments:
+            f = m(s.mode)
+            xs = s.x if f is None else np.column_stack([f(c) for c in s.x.T])
+            segs.append(Segment(s.mode, s.t, xs, s.sol, s.n, f))
+        evs = [Event(e.t, e.transition, e.source, e.target, apply(m(e.source), e.x_minus),
+                     apply(m(e.target), e.x_plus), e.impulse, e.grazing, dict(e.info)) for e in self.events]
+        return HybridTrajectory(segs, evs, self.status, self.final_time, apply(m(self.final_mode), self.final_state),
+                                self.final_mode, self.message)
 
     def sample(self, dt: float):
         """Uniform resampling: (t, x, modes) with spacing ``dt`` over the whole run."""

@@ -129,23 +129,27 @@ class ModeDynamics:
     def affine(self, q, qd) -> AffineDynamics:
         """q'' and contact forces as affine functions of u.
 
-        lambda = (J M^-1 J^T)^-1 (J M^-1 h - J_dot q') - (J M^-1 J^T)^-1 J M^-1 B u
-        (Sobotka (2.15)); q'' = M^-1 (B u - h + J^T lambda) (Sobotka (2.14)).
+        Solves (2.13)-(2.14) as one linear system
+            [M  -J^T] [q'' ]   [B u - h  ]
+            [J    0 ] [lam ] = [-J_dot q']
+        whose solution is lambda = (J M^-1 J^T)^-1 (J M^-1 h - J_dot q')
+        - (J M^-1 J^T)^-1 J M^-1 B u (Sobotka (2.15)); one factorisation serves
+        the drift and every input column.
         """
         M, h, J, Jd = self.terms(q, qd)
         B = self.B
-        m = B.shape[1]
-        if J.shape[0] == 0:
-            sol = np.linalg.solve(M, np.column_stack([-h, B]))
-            empty = np.zeros((0,), dtype=sol.dtype)
-            return AffineDynamics(sol[:, 0], sol[:, 1:], empty, np.zeros((0, m), dtype=sol.dtype))
-        k = J.shape[0]
-        X = np.linalg.solve(M, np.column_stack([J.T, h, B]))   # M^-1 [J^T, h, B]
-        MiJt, Mih, MiB = X[:, :k], X[:, k], X[:, k + 1:]
-        A = J @ MiJt
-        L = np.linalg.solve(A, np.column_stack([J @ Mih - Jd, -(J @ MiB)]))
-        lam_a, lam_b = L[:, 0], L[:, 1:]
-        return AffineDynamics(-Mih + MiJt @ lam_a, MiB + MiJt @ lam_b, lam_a, lam_b)
+        n, k, m = self.n, J.shape[0], B.shape[1]
+        dtype = np.result_type(M, h, J, Jd)
+        K = np.zeros((n + k, n + k), dtype=dtype)
+        K[:n, :n] = M
+        K[:n, n:] = -J.T
+        K[n:, :n] = J
+        rhs = np.zeros((n + k, 1 + m), dtype=dtype)
+        rhs[:n, 0] = -h
+        rhs[n:, 0] = -Jd
+        rhs[:n, 1:] = B
+        sol = np.linalg.solve(K, rhs)
+        return AffineDynamics(sol[:n, 0], sol[:n, 1:], sol[n:, 0], sol[n:, 1:])
 
     def accelerations(self, q, qd, u=None):
         aff = self.affine(q, qd)
@@ -160,7 +164,9 @@ class ModeDynamics:
         """x' = (q', q'') of this mode (fixed coordinates stay fixed)."""
         n = self.n
         q, qd = x[:n], x[n:]
-        return np.concatenate([qd, self.accelerations(q, qd, u)])
+        aff = self.affine(q, qd)
+        qdd = aff.a if u is None else aff.a + aff.b @ u
+        return np.concatenate([qd, qdd])
 
     # --------------------------------------------------------- minimal form
     def reduced(self, q, qd):

@@ -189,12 +189,36 @@ class Robot:
         return lambda t, x, u: dyn.contact_forces(x[:n], x[n:], u)[row]
 
     def impact(self, x, new_points, velocity_tol=1e-9):
-        """Impact with the participation check; candidates are all points at ground level."""
+        """Impact with the participation check; candidates are the points at ground level."""
         q, qd = self.split(x)
         heights = np.real(self.compiled.points(q, self.p)[:, 1])
+        # Points at ground level take part in the check; a point below it is a
+        # swing foot scuffing (ignored by the models, Sobotka 2.3.1), not a contact.
         at_ground = [k for k in self.contact_points
-                     if heights[self.compiled.point_index(k)] <= self.ground_tolerance or k in new_points]
+                     if abs(heights[self.compiled.point_index(k)]) <= self.ground_tolerance or k in new_points]
         return resolve_impact(self.compiled, self.p, q, qd, at_ground, new_points, velocity_tol=velocity_tol)
+
+    def detach_reset(self, point: str, target: str, accel_tol: float = 1e-9):
+        """Reset for a lift-off of ``point`` into mode ``target`` (R_y = 0, Sobotka (2.32)).
+
+        The state is kept. If, without the contact, the point would accelerate
+        into the ground (a tangential force R_x that does not vanish with R_y
+        drags it down), it can neither stay nor leave: the foot would slide, a
+        contact situation the models do not have (``unmodelled_contact``).
+        """
+        i = self.compiled.point_index(point)
+
+        def reset(t, x, u):
+            q, qd = self.split(x)
+            qdd = self.dynamics(target).accelerations(q, qd, u)
+            J = self.compiled.point_jacobians(q, self.p)[2 * i + 1]
+            ay = J @ qdd + self.compiled.point_bias(q, qd, self.p)[2 * i + 1]
+            if np.real(ay) < -accel_tol:
+                msg = (f"{point} cannot lift off at t={np.real(t):.6g}: without the contact it accelerates into "
+                       f"the ground ({np.real(ay):.3g} m/s^2); the foot would slide")
+                return Reset(np.array(x), target, None, "unmodelled_contact", {"message": msg})
+            return Reset(np.array(x), target)
+        return reset
 
     def impact_reset(self, new_points):
         """Reset map for a touchdown of ``new_points`` (Sobotka (2.19), (2.33))."""

@@ -141,9 +141,9 @@ class CompassGait(Robot):
         hip = lambda t, x, u: self.height("hip", x)    # noqa: E731
         modes = [Mode(m.name, self.vector_field(m.name), m.code, m.description) for m in self.contact_modes]
         tr = [
-            Transition("land_ref", "flight", h1, -1, reset=self.impact_reset(["foot1"]),
+            Transition("land_ref", "flight", h1, -1, reset=self.impact_reset(["foot1"]), fire_on_entry=True,
                        description="s_{0,1} = eta: reference foot lands"),
-            Transition("land_other", "flight", h2, -1, reset=self.impact_reset(["foot2"]),
+            Transition("land_other", "flight", h2, -1, reset=self.impact_reset(["foot2"]), fire_on_entry=True,
                        description="s_{0,-1}: other foot lands"),
             Transition("exchange_to_other", "stance_ref", h2, -1, reset=self.impact_reset(["foot2"]),
                        enabled=self._swing_ahead("foot2", "foot1", direction),
@@ -152,9 +152,11 @@ class CompassGait(Robot):
                        enabled=self._swing_ahead("foot1", "foot2", direction),
                        description="s_{-1,1}: swing foot strikes, feet exchange"),
             Transition("liftoff_ref", "stance_ref", self.contact_force("stance_ref", "foot1"), -1,
-                       target="flight", fire_on_entry=True, description="s_{1,0} = R_y (2.32)"),
+                       target="flight", reset=self.detach_reset("foot1", "flight"), fire_on_entry=True,
+                       description="s_{1,0} = R_y (2.32)"),
             Transition("liftoff_other", "stance_other", self.contact_force("stance_other", "foot2"), -1,
-                       target="flight", fire_on_entry=True, description="s_{-1,0} = R_y"),
+                       target="flight", reset=self.detach_reset("foot2", "flight"), fire_on_entry=True,
+                       description="s_{-1,0} = R_y"),
         ]
         tr += [Transition(f"fall_{m}", m, hip, -1, terminal="fell", description="hip reaches the ground")
                for m in ("flight", "stance_ref", "stance_other")]

@@ -1,0 +1,5 @@
+"""Run every benchmark (``make bench``): each prints ratios against a baseline run in the same process."""
+import bench_mechanics
+
+if __name__ == "__main__":
+    bench_mechanics.main()
