@@ -9,6 +9,7 @@ numpy arrays with dtype and shape, nested dataclasses, lists, tuples and dicts.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import json
 from pathlib import Path
 
@@ -33,7 +34,7 @@ def _encode(obj, arrays):
         name = type(obj).__name__
         if name not in _REGISTRY:
             raise TypeError(f"{name} is not registered with leggedhybrid.io.register")
-        return {"__dataclass__": name,
+        return {"__dataclass__": name, "module": type(obj).__module__,
                 "fields": {f.name: _encode(getattr(obj, f.name), arrays)
                            for f in dataclasses.fields(obj) if f.metadata.get("save", True)}}
     if isinstance(obj, np.ndarray):
@@ -69,6 +70,9 @@ def _decode(obj, arrays):
         return obj
     if "__dataclass__" in obj:
         name = obj["__dataclass__"]
+        module = obj.get("module", "")
+        if name not in _REGISTRY and module.startswith("leggedhybrid."):
+            importlib.import_module(module)     # registers the type (only this library's modules)
         if name not in _REGISTRY:
             raise ValueError(f"unknown result type {name!r} in file (known: {sorted(_REGISTRY)})")
         cls = _REGISTRY[name]

@@ -122,7 +122,10 @@ class PFLTracking:
         n = self.robot.n
         aff = self.robot.dynamics(mode).affine(x[:n], x[n:])
         Sb = aff.b[self.outputs]
-        return np.linalg.solve(Sb, self.v(t, x) - aff.a[self.outputs])
+        rhs = self.v(t, x) - aff.a[self.outputs]
+        if Sb.shape == (1, 1):
+            return rhs / Sb[0, 0]
+        return np.linalg.solve(Sb, rhs)
 
 
 class ComputedTorque(PFLTracking):

@@ -41,6 +41,7 @@ def _symbolic_functions(model: MechanicalModel) -> dict:
     P = sp.Matrix([[model.points[k][0], model.points[k][1]] for k in names]) if names else sp.zeros(0, 2)
     J = sp.Matrix.vstack(*[model.point_jacobian(k) for k in names]) if names else sp.zeros(0, model.n)
     Jd = sp.Matrix.vstack(*[model.point_bias(k) for k in names]) if names else sp.zeros(0, 1)
+    nc = 2 * len(model.contact_points)
     bodies = sp.Matrix([[b.position[0], b.position[1]] for b in model.bodies])
     # Newton-Euler contact wrench: external force/moment the ground must supply.
     R = sp.zeros(2, 1)
@@ -64,7 +65,7 @@ def _symbolic_functions(model: MechanicalModel) -> dict:
         "points": (("q", "p"), P),
         "point_jacobians": (("q", "p"), J),
         "point_bias": (("q", "qd", "p"), Jd),
-        "dynamics": (("q", "qd", "p"), (M, h, J, Jd)),
+        "dynamics": (("q", "qd", "p"), (M, h, J[:nc, :], Jd[:nc, :])),
         "bodies": (("q", "p"), bodies),
         "wrench": (("q", "qd", "qdd", "p"), wrench),
     }
@@ -85,6 +86,7 @@ class CompiledModel:
         self.n = model.n
         self.m = model.m
         self.point_names = list(model.points)
+        self.n_contact_points = len(model.contact_points)
         self._point_index = {k: i for i, k in enumerate(self.point_names)}
         self.default_parameters = np.array([float(v) for v in model.parameters.values()])
         for name in ("M", "h", "C", "G", "B", "energy", "points", "point_jacobians",
@@ -136,7 +138,8 @@ class CompiledModel:
         return self._point_bias(q, qd, p)
 
     def dynamics(self, q, qd, p):
-        """(M, h, J_all, Jdot_qd_all) in one call with shared subexpressions."""
+        """(M, h, J, Jdot qd) in one call with shared subexpressions; J and Jdot qd
+        stack the rows (x, y) of the contact points only."""
         return self._dynamics(q, qd, p)
 
     def bodies(self, q, p):

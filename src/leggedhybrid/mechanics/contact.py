@@ -82,7 +82,12 @@ class ModeDynamics:
 
     def __post_init__(self):
         cm = self.compiled
+        for pt, _ in self.mode.rows:
+            if cm.point_index(pt) >= cm.n_contact_points:
+                raise ValueError(f"contact mode {self.mode.name!r}: point {pt!r} is not a contact point "
+                                 f"of the model (contact points: {cm.model.contact_points})")
         self.row_index = np.array([2 * cm.point_index(pt) + ax for pt, ax in self.mode.rows], dtype=int)
+        self._memo = None
         fixed = []
         for pt, ax in self.mode.rows:
             j = cm.model.fixed_coordinate(pt, ax)
@@ -136,6 +141,12 @@ class ModeDynamics:
         - (J M^-1 J^T)^-1 J M^-1 B u (Sobotka (2.15)); one factorisation serves
         the drift and every input column.
         """
+        # The controller and the vector field ask for the same state in turn: reuse it.
+        real = isinstance(q, np.ndarray) and isinstance(qd, np.ndarray) and q.dtype == float and qd.dtype == float
+        if real:
+            key = q.tobytes() + qd.tobytes()
+            if self._memo is not None and self._memo[0] == key:
+                return self._memo[1]
         M, h, J, Jd = self.terms(q, qd)
         B = self.B
         n, k, m = self.n, J.shape[0], B.shape[1]
@@ -149,7 +160,10 @@ class ModeDynamics:
         rhs[n:, 0] = -Jd
         rhs[:n, 1:] = B
         sol = np.linalg.solve(K, rhs)
-        return AffineDynamics(sol[:n, 0], sol[:n, 1:], sol[n:, 0], sol[n:, 1:])
+        out = AffineDynamics(sol[:n, 0], sol[:n, 1:], sol[n:, 0], sol[n:, 1:])
+        if real:
+            self._memo = (key, out)
+        return out
 
     def accelerations(self, q, qd, u=None):
         aff = self.affine(q, qd)

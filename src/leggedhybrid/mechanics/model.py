@@ -65,6 +65,9 @@ class MechanicalModel:
     gravity:
         Gravity acceleration vector in the model frame (default ``(0, -g)`` with
         the parameter called ``g``).
+    contact_points:
+        The points that can take ground contact (default: all). Only these enter
+        the combined ``dynamics`` function used in ODE right-hand sides.
     """
 
     name: str
@@ -74,6 +77,7 @@ class MechanicalModel:
     actuation: sp.Matrix
     points: dict = field(default_factory=dict)
     gravity: sp.Matrix | None = None
+    contact_points: list | None = None
 
     def __post_init__(self):
         self.coordinates = [sp.Symbol(str(c)) if isinstance(c, str) else c for c in self.coordinates]
@@ -91,7 +95,14 @@ class MechanicalModel:
                  sp.sympify(b.inertia), sp.sympify(b.angle))
             for b in self.bodies
         ]
-        self.points = {k: _as_column(v, 2, f"point {k!r}") for k, v in self.points.items()}
+        points = {k: _as_column(v, 2, f"point {k!r}") for k, v in self.points.items()}
+        contact = list(points) if self.contact_points is None else list(self.contact_points)
+        unknown = [k for k in contact if k not in points]
+        if unknown:
+            raise ValueError(f"contact_points {unknown} are not among the points {list(points)}")
+        self.contact_points = contact
+        # contact points first: their rows lead the stacked Jacobians
+        self.points = {**{k: points[k] for k in contact}, **{k: v for k, v in points.items() if k not in contact}}
         if self.gravity is None:
             g = next((s for s in self.parameter_symbols if s.name == "g"), None)
             if g is None:
@@ -158,8 +169,9 @@ class MechanicalModel:
                  sp.srepr(self.actuation), sp.srepr(self.gravity)]
         for b in self.bodies:
             parts += [b.name, sp.srepr(b.mass), sp.srepr(b.position), sp.srepr(b.inertia), sp.srepr(b.angle)]
-        for k in sorted(self.points):
+        for k in self.points:
             parts += [k, sp.srepr(self.points[k])]
+        parts.append(repr(self.contact_points))
         for p in parts:
             h.update(p.encode())
             h.update(b"\0")

@@ -84,6 +84,7 @@ class CompassGait(Robot):
             bodies=[Body("leg1", m_l, r1), Body("hip", m_h, r2), Body("leg2", m_l, r3)],
             actuation=sp.Matrix([0, 0, 0, 1]),
             points={"foot1": foot1, "hip": r2, "foot2": r2 + l * e2, "com1": r1, "com2": r3},
+            contact_points=["foot1", "foot2"],
             gravity=sp.Matrix([g * sp.sin(slope), -g * sp.cos(slope)]),
         )
 

@@ -75,3 +75,311 @@ def passive_gait(slope: float = 0.0525, start=PASSIVE_START, *, settle_steps: in
         eigenvalues=lc.stability.eigenvalues, max_abs_eigenvalue=lc.stability.max_abs_eigenvalue,
         singular_values=lc.stability.singular_values, stable=bool(lc.stability.stable),
         residual=lc.residual, settle_steps=lc.settle_steps, newton_iterations=lc.newton_iterations, z=lc.z)
+
+
+# ---------------------------------------------------------------------------
+# The actuated compass gait of Sobotka 3.3 and its stability (4.3.1)
+# ---------------------------------------------------------------------------
+KP = 100.0
+KD = 10 * np.sqrt(2)
+PARAM_NAMES = ["t0", "beta0", "alpha_dot0", "beta_dot0"]
+
+
+class ActuatedCompassGait:
+    """Flat ground, hip tracking beta_d = pi + A cos(omega t) (3.6) by PFL (3.3), K_P = 100, K_D = 10 sqrt 2.
+
+    One step lasts pi/omega; the next is its mirror image under T_feet, so only
+    one step is planned (Fig. 3.2) and analysed (Fig. 4.4).
+    """
+
+    def __init__(self, A: float, omega: float, Kp: float = KP, Kd: float = KD, **params):
+        if not (0 < A < np.pi / 2):
+            raise ValueError(f"A must lie in (0, pi/2) rad, got {A!r}")
+        if not (0 < omega < 50):
+            raise ValueError(f"omega must lie in (0, 50) rad/s, got {omega!r}")
+        from ..control import CosineReference, PFLTracking
+        from ..planning import ReducedClosedLoop
+        self.A, self.omega = float(A), float(omega)
+        self.robot = compass_gait(slope=0.0, **params)
+        self.reference = CosineReference(np.pi, self.A, self.omega)
+        self.controller = PFLTracking(self.robot, ["beta"], self.reference, Kp, Kd)
+        self.closed_loop = ReducedClosedLoop(self.robot, "stance_ref", self.controller)
+        self.half_period = np.pi / self.omega
+
+    @property
+    def inputs(self) -> dict:
+        return {"A": self.A, "omega": self.omega}
+
+    # ------------------------------------------------------------ the BVP
+    def post_impact_rates(self, z_end):
+        """(alpha_dot+, beta_dot+) of the exchange impact g_{1,-1} (2.33) at the end state."""
+        res = self.robot.impact(self.closed_loop.full(z_end), ["foot2"])
+        return res.qd_plus[2], res.qd_plus[3]
+
+    def problem(self):
+        """Boundary conditions rho_1..rho_8 of Sobotka 3.3; unknowns (t0, beta0, alpha_dot0, beta_dot0)."""
+        from ..planning import MultiPhaseBVP, Phase
+        l = self.robot.params["l"]
+
+        def rho(starts, ends, p):
+            t0, b0, ad0, bd0 = p
+            x0, xf = starts[0], ends[0]
+            adp, bdp = self.post_impact_rates(xf)
+            return np.array([
+                x0[0] - (np.pi - b0 / 2),                       # rho_1 initial alpha (Fig. 3.3)
+                x0[1] - b0,                                     # rho_2
+                x0[2] - ad0,                                    # rho_3
+                x0[3] - bd0,                                    # rho_4
+                l * np.sin(xf[0]) + l * np.sin(xf[0] + xf[1]),  # rho_5 swing foot on the ground
+                xf[1] + b0 - 2 * np.pi,                         # rho_6 final beta (symmetry)
+                adp + bdp - ad0,                                # rho_7 post-impact alpha rate, T_feet
+                bdp + bd0,                                      # rho_8 post-impact beta rate, T_feet
+            ])
+
+        phase = Phase("stance_ref", self.closed_loop, 4, start=lambda p: p[0], duration=lambda p: self.half_period,
+                      state_names=self.closed_loop.state_names)
+        return MultiPhaseBVP([phase], rho, 4, PARAM_NAMES, name=f"compass gait step A={self.A:g} omega={self.omega:g}")
+
+    def initial_state(self, p):
+        t0, b0, ad0, bd0 = p
+        return np.array([np.pi - b0 / 2, b0, ad0, bd0])
+
+    def guess_from_parameters(self, p):
+        """A phase guess: the closed loop integrated from the initial state of p."""
+        prob = self.problem()
+        sol = prob.integrate_phase(0, self.initial_state(p), np.asarray(p, float), rtol=1e-9, atol=1e-11, dense=True)
+        tau = np.linspace(0, 1, 41)
+        return [sol.sol(p[0] + tau * self.half_period)]
+
+    # --------------------------------------------------- Poincaré map 4.3.1
+    def direction(self, beta0: float) -> int:
+        """Walking direction along x: a step starting with beta0 > pi walks towards -x."""
+        return -1 if beta0 > np.pi else 1
+
+    def poincare_map(self, direction: int, **options):
+        """P on Sigma (4.15) with the phase state (4.16): z = (beta, alpha', beta', theta)."""
+        from ..analysis import PoincareMap
+        sysm = self.robot.hybrid_system(self.controller, direction=direction)
+        opts = {"rtol": 1e-12, "atol": 1e-12, "t_max": 4 * self.half_period, **options}
+        return PoincareMap(sysm, self.robot.step_section(), period=self.half_period, **opts)
+
+    def seed_by_iteration(self, steps: int = 80, tol: float = 1e-9):
+        """Walk from a standard start until the steps repeat (works for stable gaits).
+
+        Returns p = (t0, beta0, alpha_dot0, beta_dot0) or raises PoincareMapError.
+        """
+        z = np.array([np.pi + self.A, 1.0, 0.0, 0.0])
+        pm = self.poincare_map(-1, rtol=1e-10, atol=1e-12)
+        for _ in range(steps):
+            z_new = pm(z)
+            if np.max(np.abs(z_new - z)) < tol:
+                z = z_new
+                break
+            z = z_new
+        return np.array([z[3], z[0], z[1], z[2]])
+
+    def plan(self, guess=None, p0=None, polish: bool = False, tol: float = 1e-7):
+        """Solve the step BVP by collocation (and polish it by shooting if asked).
+
+        Without a guess the BVP is seeded by walking from a standard start until
+        the steps repeat (this finds stable gaits; others need continuation).
+        """
+        from ..planning.periodic import solve_periodic
+        if p0 is None:
+            p0 = self.seed_by_iteration()
+        if guess is None:
+            guess = self.guess_from_parameters(p0)
+        return solve_periodic(self.problem(), guess, p0, self.inputs, polish=polish, tol=tol)
+
+    def stability(self, motion, method: str = "sensitivity"):
+        """Eigenvalues of DP (4.14) at the planned step's fixed point."""
+        from ..analysis import stability
+        p = motion.p
+        pm = self.poincare_map(self.direction(p[1]))
+        z = np.array([p[1], p[2], p[3], p[0]])
+        return stability(pm.jacobian(z, method)), z
+
+    def metrics(self, motion, samples: int = 201):
+        """Contact force, friction ratio, scuffing, speed and peak torque of the planned step."""
+        from ..analysis.metrics import gait_metrics
+        t = np.linspace(motion.transition_times[0], motion.transition_times[-1], samples)
+        X = np.column_stack([self.closed_loop.full(motion.state(tk)) for tk in t])
+        f1 = self.robot.point("foot1", X[:4, -1])
+        f2 = self.robot.point("foot2", X[:4, -1])
+        return gait_metrics(self.robot, "stance_ref", self.controller, t, X, stance_point="foot1",
+                            swing_point="foot2", period=self.half_period, progression=float(f2[0] - f1[0]))
+
+
+@io.register
+@dataclass
+class CompassGaitPlan:
+    """One (A, omega): the planned step, its stability and feasibility (Sobotka 3.3, 4.3.1)."""
+
+    A: float
+    omega: float
+    success: bool
+    message: str
+    params: dict = field(default_factory=dict)
+    eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+    max_abs_eigenvalue: float = float("nan")
+    singular_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    stable: bool = False
+    metrics: object = None
+    residual: float = float("nan")
+    direction: int = 0
+    motion: object = None
+
+    def to_json(self) -> dict:
+        m = self.metrics
+        out = {"A": self.A, "omega": self.omega, "success": self.success, "message": self.message,
+               **self.params,
+               "eigenvalues": [[float(v.real), float(v.imag)] for v in self.eigenvalues],
+               "max_abs_eigenvalue": self.max_abs_eigenvalue,
+               "singular_values": [float(v) for v in self.singular_values],
+               "stable": bool(self.stable), "residual": self.residual, "direction": self.direction}
+        if m is not None:
+            out.update({"speed": m.speed, "step_length": m.step_length, "min_Ry": m.min_Ry,
+                        "max_friction_ratio": m.max_friction_ratio, "friction_feasible": m.friction_feasible,
+                        "contact_feasible": m.contact_feasible, "scuffing": m.scuffing,
+                        "scuffing_duration": m.scuffing_duration, "min_swing_height": m.min_swing_height,
+                        "peak_torque": m.peak_torque})
+        return out
+
+
+def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity") -> CompassGaitPlan:
+    """Stability and metrics of a planned step."""
+    if not motion.success:
+        return CompassGaitPlan(gait.A, gait.omega, False, motion.message, motion=motion)
+    try:
+        st, _ = gait.stability(motion, method)
+        msg = motion.message
+    except Exception as exc:  # a planned step the simulator cannot repeat (falls, double support)
+        from ..analysis import Stability
+        st = Stability(np.zeros(0, complex), float("nan"), np.zeros(0), False)
+        msg = f"stability not computed: {exc}"
+    return CompassGaitPlan(gait.A, gait.omega, True, msg, motion.params, st.eigenvalues, st.max_abs_eigenvalue,
+                           st.singular_values, bool(st.stable), gait.metrics(motion), motion.residual,
+                           gait.direction(motion.params["beta0"]), motion)
+
+
+def plan_gait(A: float, omega: float, *, method: str = "sensitivity", polish: bool = True,
+              **params) -> CompassGaitPlan:
+    """Plan the actuated compass gait step for (A, omega) and analyse it (BVP polished by shooting)."""
+    gait = ActuatedCompassGait(A, omega, **params)
+    motion, _ = gait.plan(polish=polish)
+    return analyse_plan(gait, motion, method)
+
+
+# ---------------------------------------------------------------------------
+# Stability maps over (A, omega) (Sobotka Figs. 4.5, 4.6)
+# ---------------------------------------------------------------------------
+REFERENCE_POINT = (0.4, 4.0)
+
+
+def _solve_from(gait: ActuatedCompassGait, seed):
+    """Plan with a seed (PeriodicMotion) or, without one, by walking."""
+    if seed is None:
+        return gait.plan()
+    guess = seed.phases
+    return gait.plan(guess=guess, p0=seed.p)
+
+
+def _continue_to(A, omega, seed, A_from, omega_from, max_step=0.05):
+    """Continuation in a straight line from (A_from, omega_from) to (A, omega)."""
+    k = int(np.ceil(max(abs(A - A_from) / max_step, abs(omega - omega_from) / (4 * max_step), 1e-12)))
+    motion = seed
+    for s in np.linspace(0, 1, k + 1)[1:]:
+        gait = ActuatedCompassGait(A_from + s * (A - A_from), omega_from + s * (omega - omega_from))
+        motion, _ = _solve_from(gait, motion)
+        if not motion.success:
+            break
+    return motion
+
+
+def _row_task(args):
+    """One row of the map: continuation along omega at fixed A (picklable, deterministic)."""
+    A, omegas, reference, method = args
+    A_ref, w_ref = REFERENCE_POINT
+    j0 = int(np.argmin(np.abs(np.asarray(omegas) - w_ref)))
+    start = _continue_to(A, omegas[j0], reference, A_ref, w_ref)
+    plans = [None] * len(omegas)
+    for order in (range(j0, len(omegas)), range(j0 - 1, -1, -1)):
+        seed = start
+        for j in order:
+            gait = ActuatedCompassGait(A, omegas[j])
+            try:
+                motion, _ = _solve_from(gait, seed) if (seed is not None and seed.success) else gait.plan()
+            except Exception as exc:
+                plans[j] = CompassGaitPlan(A, omegas[j], False, f"{type(exc).__name__}: {exc}")
+                continue
+            plans[j] = analyse_plan(gait, motion, method)
+            if motion.success:
+                seed = motion
+    return plans
+
+
+@io.register
+@dataclass
+class StabilityMap:
+    """Planned steps over an (A, omega) grid: stability, feasibility, speed (Figs. 4.5, 4.6)."""
+
+    A: np.ndarray
+    omega: np.ndarray
+    success: np.ndarray            # (len(A), len(omega)) BVP solved
+    max_abs_eigenvalue: np.ndarray
+    eigenvalues: np.ndarray        # (len(A), len(omega), 4) complex
+    contact_feasible: np.ndarray   # R_y > 0 throughout
+    friction_feasible: np.ndarray  # and |R_x| < nu R_y
+    speed: np.ndarray
+    min_Ry: np.ndarray
+    max_friction_ratio: np.ndarray
+    params: np.ndarray             # (len(A), len(omega), 4): t0, beta0, alpha_dot0, beta_dot0
+    friction: float = 0.8
+    method: str = "central"
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.success & (self.max_abs_eigenvalue < 1)
+
+    def best(self, feasible: str = "contact"):
+        """(A, omega, max|lambda|) of the fastest-converging stable, feasible gait."""
+        ok = self.stable & (self.contact_feasible if feasible == "contact" else self.friction_feasible)
+        if not ok.any():
+            return None
+        m = np.where(ok, self.max_abs_eigenvalue, np.inf)
+        i, j = np.unravel_index(np.argmin(m), m.shape)
+        return float(self.A[i]), float(self.omega[j]), float(m[i, j])
+
+
+def stability_map(A_values, omega_values, *, executor=None, progress: bool = True,
+                  method: str = "central") -> StabilityMap:
+    """Plan, check and analyse every (A, omega); rows run in parallel through ``executor``."""
+    A_values = np.asarray(A_values, float)
+    omega_values = np.asarray(omega_values, float)
+    if A_values.ndim != 1 or omega_values.ndim != 1 or not len(A_values) or not len(omega_values):
+        raise ValueError("A_values and omega_values must be non-empty 1-D sequences")
+    from ..analysis.sweep import run_tasks
+    reference, _ = ActuatedCompassGait(*REFERENCE_POINT).plan()
+    rows = run_tasks(_row_task, [(float(A), [float(w) for w in omega_values], reference, method) for A in A_values],
+                     executor=executor, progress=progress, desc="stability map rows")
+    shape = (len(A_values), len(omega_values))
+    out = {k: np.full(shape, np.nan) for k in ("max_abs", "speed", "min_Ry", "ratio")}
+    succ = np.zeros(shape, bool)
+    cf = np.zeros(shape, bool)
+    ff = np.zeros(shape, bool)
+    eig = np.full(shape + (4,), np.nan + 0j)
+    par = np.full(shape + (4,), np.nan)
+    for i, row in enumerate(rows):
+        for j, pl in enumerate(row):
+            if pl is None or not pl.success:
+                continue
+            succ[i, j] = True
+            out["max_abs"][i, j] = pl.max_abs_eigenvalue
+            if pl.eigenvalues.size == 4:
+                eig[i, j] = pl.eigenvalues
+            par[i, j] = [pl.params[k] for k in PARAM_NAMES]
+            m = pl.metrics
+            cf[i, j], ff[i, j] = m.contact_feasible, m.friction_feasible
+            out["speed"][i, j], out["min_Ry"][i, j], out["ratio"][i, j] = m.speed, m.min_Ry, m.max_friction_ratio
+    return StabilityMap(A_values, omega_values, succ, out["max_abs"], eig, cf, ff, out["speed"], out["min_Ry"],
+                        out["ratio"], par, method=method)

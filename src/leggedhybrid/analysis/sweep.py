@@ -1,0 +1,50 @@
+"""Parameter sweeps through any ``concurrent.futures.Executor``.
+
+Only ``executor.submit(fn, item)`` and the futures' ``result()`` and
+``add_done_callback`` are used, so a thread pool, a process pool and a Dask
+cluster's executor (``distributed.Client(...).get_executor()``) all work
+unchanged. ``fn`` and the items must be picklable for process pools and
+clusters: use module-level functions.
+"""
+from __future__ import annotations
+
+import threading
+
+__all__ = ["run_tasks"]
+
+
+def _bar(total, desc, enabled):
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm(total=total, desc=desc, unit="task")
+
+
+def run_tasks(fn, items, *, executor=None, progress: bool = True, desc: str = "sweep") -> list:
+    """``[fn(item) for item in items]``, in order, optionally in parallel, with a progress bar."""
+    items = list(items)
+    bar = _bar(len(items), desc, progress)
+    try:
+        if executor is None:
+            out = []
+            for it in items:
+                out.append(fn(it))
+                if bar is not None:
+                    bar.update()
+            return out
+        lock = threading.Lock()
+
+        def tick(_):
+            if bar is not None:
+                with lock:
+                    bar.update()
+        futures = [executor.submit(fn, it) for it in items]
+        for f in futures:
+            f.add_done_callback(tick)
+        return [f.result() for f in futures]
+    finally:
+        if bar is not None:
+            bar.close()

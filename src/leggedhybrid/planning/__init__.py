@@ -1,0 +1,5 @@
+"""Periodic motion planning: multi-point BVPs (solve_bvp), shooting, continuation."""
+from .bvp import BVPDimensionError, BVPResult, MultiPhaseBVP, Phase, PhaseSolution
+from .closed_loop import ReducedClosedLoop
+
+__all__ = ["Phase", "MultiPhaseBVP", "BVPResult", "PhaseSolution", "BVPDimensionError", "ReducedClosedLoop"]

@@ -1,0 +1,65 @@
+"""Saved results round-trip exactly; the command line prints the passive cycle."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import leggedhybrid as lh
+from leggedhybrid.studies import passive_gait
+
+
+@pytest.fixture(scope="module")
+def gait():
+    return passive_gait(slope=0.0525)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".npz"])
+def test_passive_gait_round_trips_exactly(gait, tmp_path, suffix):
+    path = lh.io.save(gait, tmp_path / f"gait{suffix}")
+    back = lh.io.load(path)
+    assert type(back) is type(gait)
+    for name in ("step_period", "step_length", "speed", "max_abs_eigenvalue", "residual", "params", "fixed_point"):
+        assert getattr(back, name) == getattr(gait, name)
+    assert back.eigenvalues.dtype == gait.eigenvalues.dtype
+    np.testing.assert_array_equal(back.eigenvalues, gait.eigenvalues)
+    np.testing.assert_array_equal(back.z, gait.z)
+
+
+def test_io_rejects_unknown_files(tmp_path):
+    p = tmp_path / "x.json"
+    p.write_text(json.dumps({"hello": 1}))
+    with pytest.raises(ValueError, match="leggedhybrid"):
+        lh.io.load(p)
+    with pytest.raises(ValueError, match="json or .npz"):
+        lh.io.save({"a": 1}, tmp_path / "x.txt")
+
+
+def test_cli_passive_json_matches_the_library(gait):
+    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "compass-gait", "passive", "--slope", "0.0525",
+                          "--json"], capture_output=True, text=True, timeout=300, check=True)
+    data = json.loads(out.stdout)
+    for key in ("fixed_point", "step_period", "step_length", "speed", "eigenvalues"):
+        assert key in data
+    assert data["step_period"] == pytest.approx(gait.step_period, rel=1e-9)
+    ev = np.array([complex(re, im) for re, im in data["eigenvalues"]])
+    np.testing.assert_allclose(np.sort_complex(ev), np.sort_complex(gait.eigenvalues), atol=1e-9)
+    # the step length follows from the fixed point: 2 l sin((pi - beta)/2)... chord of the isosceles triangle
+    beta = data["fixed_point"]["beta"]
+    assert data["step_length"] == pytest.approx(2 * np.sin((np.pi - beta) / 2), rel=1e-6)
+    assert data["speed"] == pytest.approx(data["step_length"] / data["step_period"], rel=1e-12)
+
+
+def test_cli_reports_bad_parameters():
+    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "compass-gait", "passive", "--param", "m_h=-2"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "m_h" in out.stderr
+
+
+def test_demo_writes_its_figures(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "demo", "--out", str(tmp_path), "--steps", "6"],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    for name in ("snapshots.png", "phase_portrait.png", "walk.gif"):
+        assert (tmp_path / name).stat().st_size > 1000
