@@ -1,0 +1,114 @@
+"""``leggedhybrid compass-gait ...``: Sobotka 2.3.1 (passive), 3.3 (planning), 4.3.1 (stability maps)."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .common import add_executor_arguments, emit, executor_from_args, fmt_eig, grid, param
+
+ORDER = 10
+
+
+def cmd_passive(args) -> int:
+    from ..studies import passive_gait
+    g = passive_gait(slope=args.slope, **dict(args.param or []))
+    fp = g.fixed_point
+    emit(g.to_json(), args.json, [
+        f"passive compass gait on slope {args.slope:g} rad",
+        f"  post-impact fixed point: alpha={fp['alpha']:.8f}  beta={fp['beta']:.8f}  "
+        f"alpha_dot={fp['alpha_dot']:.8f}  beta_dot={fp['beta_dot']:.8f}",
+        f"  step period {g.step_period:.6f} s, step length {g.step_length:.6f} m, speed {g.speed:.6f} m/s",
+        f"  step-map eigenvalues: {fmt_eig(g.eigenvalues)}   (max |lambda| = {g.max_abs_eigenvalue:.6f}, "
+        f"{'stable' if g.stable else 'unstable'})",
+    ])
+    return 0
+
+
+def cmd_plan(args) -> int:
+    from ..studies import plan_gait
+    plan = plan_gait(args.A, args.omega, method=args.jacobian)
+    if not plan.success:
+        raise ValueError(f"no periodic step found for A={args.A}, omega={args.omega}: {plan.message}")
+    d = plan.to_json()
+    m = plan.metrics
+    emit(d, args.json, [
+        f"actuated compass gait, beta_d = pi + {args.A:g} cos({args.omega:g} t), K_P = 100, K_D = 10 sqrt 2",
+        f"  t0 = {d['t0']:.10f}  beta0 = {d['beta0']:.10f}  alpha_dot0 = {d['alpha_dot0']:.10f}  "
+        f"beta_dot0 = {d['beta_dot0']:.10f}",
+        f"  eigenvalues: {fmt_eig(plan.eigenvalues)}",
+        f"  max |lambda| = {plan.max_abs_eigenvalue:.6f} ({'stable' if plan.stable else 'unstable'})",
+        f"  speed {m.speed:.4f} m/s, step length {m.step_length:.4f} m, min R_y {m.min_Ry:.2f} N, "
+        f"max |R_x|/R_y {m.max_friction_ratio:.4f}, scuffing {m.scuffing} ({m.scuffing_duration:.3f} s), "
+        f"peak torque {m.peak_torque:.2f} N m",
+    ])
+    return 0
+
+
+def cmd_stability_map(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")
+    from .. import io, viz
+    from ..studies import stability_map
+    A = grid(args.A_values, "A-values")
+    W = grid(args.omega_values, "omega-values")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ex = executor_from_args(args)
+    t0 = time.perf_counter()
+    try:
+        m = stability_map(A, W, executor=ex, progress=not args.json)
+    finally:
+        if ex is not None and hasattr(ex, "shutdown"):
+            ex.shutdown()
+    wall = time.perf_counter() - t0
+    data = io.save(m, out / "stability_map.npz")
+    fig, _ = viz.stability_map_figure(m)
+    f1 = viz.save_figure(fig, out / "stability_map.png", dpi=130)
+    fig, _ = viz.speed_map_figure(m)
+    f2 = viz.save_figure(fig, out / "speed_map.png", dpi=130)
+    best = m.best("contact")
+    summary = {"grid": [len(A), len(W)], "A": A.tolist(), "omega": W.tolist(), "wall_time_s": wall,
+               "workers": args.workers, "solved": int(m.success.sum()), "stable": int(m.stable.sum()),
+               "contact_feasible": int((m.stable & m.contact_feasible).sum()),
+               "friction_feasible": int((m.stable & m.friction_feasible).sum()),
+               "best": None if best is None else {"A": best[0], "omega": best[1], "max_abs_eigenvalue": best[2]},
+               "files": [str(data), str(f1), str(f2)]}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    emit(summary, args.json, [
+        f"stability map {len(A)} x {len(W)} in {wall:.1f} s ({args.workers or 1} worker(s))",
+        f"  solved {summary['solved']}, stable {summary['stable']}, stable and feasible "
+        f"{summary['contact_feasible']} (R_y > 0), {summary['friction_feasible']} (with friction)",
+        f"  smallest max |lambda|: {best}",
+        *[f"  wrote {f}" for f in summary["files"]],
+    ])
+    return 0
+
+
+
+def register(sub):
+    cg = sub.add_parser("compass-gait", help="compass gait studies (Sobotka 2.3.1, 3.3, 4.3.1)")
+    cgs = cg.add_subparsers(dest="study", required=True)
+    p = cgs.add_parser("passive", help="stable passive limit cycle on a slope")
+    p.add_argument("--slope", type=float, default=0.0525, help="walking plane inclination in rad (default 0.0525)")
+    p.add_argument("--param", type=param, action="append", metavar="NAME=VALUE",
+                   help="model parameter (m_l, m_h, l, a, b, g); repeatable")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_passive)
+    p = cgs.add_parser("plan", help="plan the actuated step (BVP, Sobotka 3.3) and analyse its stability (4.3.1)")
+    p.add_argument("--A", type=float, default=0.4, help="step amplitude A of beta_d = pi + A cos(omega t) [rad]")
+    p.add_argument("--omega", type=float, default=4.0, help="step frequency omega [rad/s]")
+    p.add_argument("--jacobian", choices=["sensitivity", "central"], default="sensitivity",
+                   help="DP by trajectory sensitivities (4.10) or central differences (4.14)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_plan)
+    p = cgs.add_parser("stability-map", help="stability, feasibility and speed over an (A, omega) grid "
+                                             "(Figs. 4.5, 4.6)")
+    p.add_argument("--out", required=True, help="output folder for figures and data")
+    p.add_argument("--A-values", default="0.1:1.0:0.1", help="START:STOP:STEP (default 0.1:1.0:0.1)")
+    p.add_argument("--omega-values", default="3:12:1", help="START:STOP:STEP (default 3:12:1)")
+    add_executor_arguments(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_stability_map)
