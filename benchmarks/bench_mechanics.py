@@ -86,13 +86,20 @@ def main(repeat: int = 2000):
         ratio_line(f"{name} per evaluation", a, b, "us")
 
     dyn_ours = robot.dynamics("stance_ref")
-    x = robot.stance_state(2.6, -1.09, 0.71)
-    a = timeit.timeit(lambda: dyn_ours.vector_field(x, np.zeros(1)), number=repeat) / repeat * 1e6
+    # distinct states in turn, so no evaluation is a repeat of the one before
+    states = [robot.stance_state(2.6 + 1e-3 * k, -1.09, 0.71) for k in range(16)]
+    u0 = np.zeros(1)
+
+    def each(dyn):
+        for x in states:
+            dyn.vector_field(x, u0)
+    reps = max(1, repeat // len(states))
+    a = timeit.timeit(lambda: each(dyn_ours), number=reps) / (reps * len(states)) * 1e6
     robot_base = lh.models.compass_gait(slope=0.0525)
     robot_base.compiled = base
     robot_base._dynamics = {}
     dyn_base = robot_base.dynamics("stance_ref")
-    b = timeit.timeit(lambda: dyn_base.vector_field(x, np.zeros(1)), number=repeat) / repeat * 1e6
+    b = timeit.timeit(lambda: each(dyn_base), number=reps) / (reps * len(states)) * 1e6
     ratio_line("stance vector field per evaluation", a, b, "us")
 
     z = np.array([2.59904342, -1.09286681, 0.71673222])

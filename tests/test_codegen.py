@@ -74,3 +74,12 @@ def test_generated_code_uses_cse_and_matches_lambdify(tmp_path, monkeypatch):
     assert batch.shape == (2, 2, 2)
     np.testing.assert_allclose(batch[:, :, 1], ref(2.0, 0.5), rtol=1e-14)
     assert list(tmp_path.glob("toy-*.py"))
+
+
+def test_damaged_key_is_replaced_and_models_still_build(tmp_path):
+    _run(tmp_path)
+    (tmp_path / ".hmac-key").write_text("not hex at all")
+    res, = _run(tmp_path)
+    assert res["origin"] == "built"
+    res, = _run(tmp_path)
+    assert res["origin"] == "disk"

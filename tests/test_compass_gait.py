@@ -161,3 +161,24 @@ def test_unknown_mode_raises(cg):
     with pytest.raises(ValueError, match="mode"):
         cg.dynamics("double_support")
     assert cg.dynamics(1).name == "stance_ref" and cg.dynamics(-1).name == "stance_other"
+
+
+def test_goswami_fixed_point_at_exactly_three_degrees():
+    """Goswami et al.'s compass gait at 3 deg: stance 0.2187 rad, swing -0.3234 rad from vertical."""
+    from leggedhybrid.studies import passive_gait
+    g = passive_gait(slope=np.deg2rad(3))
+    half = (np.pi - g.fixed_point["beta"]) / 2
+    assert half - np.deg2rad(3) == pytest.approx(0.2187, abs=1e-4)
+    assert -(half + np.deg2rad(3)) == pytest.approx(-0.3234, abs=1e-4)
+
+
+def test_trajectory_is_readable_at_its_final_time(cg_slope, passive_cycle):
+    traj = lh.simulate(cg_slope.hybrid_system(), cg_slope.stance_state(*passive_cycle.z), (0, 10), "stance_ref",
+                       stop_after={"exchange_to_ref": 1})
+    np.testing.assert_allclose(traj(traj.final_time)[:4], traj.final_state[:4], atol=1e-9)
+
+
+def test_reduced_dynamics_refuses_modes_that_fix_no_coordinates(cg):
+    x = cg.T_feet(cg.stance_state(2.7, -1.0, 0.5))
+    with pytest.raises(ValueError, match="affine"):
+        cg.dynamics("stance_other").reduced(x[:4], x[4:])

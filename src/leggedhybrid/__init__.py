@@ -9,4 +9,14 @@ from . import analysis, control, hybrid, io, mechanics, models
 from .hybrid import HybridSystem, HybridTrajectory, simulate
 
 __version__ = "0.1.0"
+
+_LAZY = ("viz", "studies", "planning")
+
+
+def __getattr__(name):
+    """``lh.viz``, ``lh.studies`` and ``lh.planning`` load on first use (viz imports matplotlib)."""
+    if name in _LAZY:
+        import importlib
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 __all__ = ["mechanics", "hybrid", "models", "control", "analysis", "io", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]

@@ -260,7 +260,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             tr_fired = outgoing[i_ev]
             t_e = _past_root(system, tr_fired, sol, float(t_e), n, float(sol.t[-1]) + 1e-9)
             y_e = sol.sol(t_e)
-            if t_e < sol.t[-1]:   # a recovered crossing: cut the segment there
+            if t_e != sol.t[-1]:   # a recovered crossing (cut there) or a root moved past the surface
                 keep = sol.t < t_e
                 segments[-1] = Segment(mode, np.append(sol.t[keep], t_e),
                                        np.column_stack([sol.y[:n, keep], y_e[:n]]), sol.sol, n)
@@ -309,6 +309,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             if S is not None:
                 S = phi_minus
             ev.target = mode if r.mode is None else r.mode
+            mode = ev.target
             break
 
         if S is not None:
@@ -339,7 +340,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             break
         if len(events) > chatter_count and events[-1].t - events[-1 - chatter_count].t < chatter_time:
             status = "max_events"
-            message = (f"chattering: {chatter_count} events within {chatter_time:g} s before t={t_e:.9g} "
+            message = (f"chattering: {chatter_count + 1} events within {chatter_time:g} s before t={t_e:.9g} "
                        f"(Zeno accumulation or a persistent grazing contact)")
             break
 

@@ -147,25 +147,42 @@ def generate_source(functions: dict, arg_groups: dict) -> str:
 
 
 # ------------------------------------------------------------------ caching
-def _secret(d: Path) -> bytes:
-    path = d / ".hmac-key"
+def _read_key(path: Path):
     try:
-        return bytes.fromhex(path.read_text().strip())
-    except (FileNotFoundError, ValueError):
-        pass
+        key = bytes.fromhex(path.read_text().strip())
+        return key if len(key) >= 16 else None
+    except (OSError, ValueError):
+        return None
+
+
+def _secret(d: Path) -> bytes:
+    """The per-user signing key (created with mode 0600; a damaged key is replaced)."""
+    path = d / ".hmac-key"
+    key = _read_key(path)
+    if key is not None:
+        return key
     d.mkdir(parents=True, exist_ok=True)
+    damaged = path.exists()
     fd, tmp = tempfile.mkstemp(dir=d, prefix=".key-")
     try:
         os.write(fd, secrets.token_hex(32).encode())
         os.close(fd)
         os.chmod(tmp, 0o600)
-        try:
-            os.link(tmp, path)  # atomic; fails if another process won the race
-        except FileExistsError:
-            pass
+        if damaged:
+            warnings.warn(f"leggedhybrid: replacing damaged cache key {path}", stacklevel=4)
+            os.replace(tmp, path)   # every cached file is rebuilt on next use
+        else:
+            try:
+                os.link(tmp, path)  # atomic; fails if another process won the race
+            except FileExistsError:
+                pass
     finally:
-        os.unlink(tmp)
-    return bytes.fromhex(path.read_text().strip())
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    key = _read_key(path)
+    if key is None:
+        raise OSError(f"cannot read the cache key {path}")
+    return key
 
 
 def _sign(key: bytes, body: str) -> str:
@@ -219,11 +236,14 @@ def load_or_build(name: str, key: str, build) -> tuple[dict, str]:
         body = build()
         origin = "built"
         if secret is not None:
-            fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{name}-", suffix=".tmp")
-            with os.fdopen(fd, "w") as fh:
-                fh.write(_SIG_PREFIX + _sign(secret, body) + "\n" + body)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
+            try:
+                fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{name}-", suffix=".tmp")
+                with os.fdopen(fd, "w") as fh:
+                    fh.write(_SIG_PREFIX + _sign(secret, body) + "\n" + body)
+                os.chmod(tmp, 0o644)
+                os.replace(tmp, path)
+            except OSError as exc:   # read-only or full cache folder: keep the code in memory
+                warnings.warn(f"leggedhybrid: could not write the code cache {path} ({exc})", stacklevel=3)
     ns = _execute(body, str(path))
     with _LOCK:
         _MEMO[full_key] = ns

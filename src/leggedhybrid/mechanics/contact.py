@@ -189,6 +189,10 @@ class ModeDynamics:
         The constrained equations M_{x_d}(q) q'' + n_{x_d}(q, q') = u of Sobotka
         (2.28), obtained from (2.14) when the constraints fix coordinates.
         """
+        if len(self.fixed) != len(self.mode.rows):
+            raise ValueError(f"reduced() needs a mode whose constraints fix coordinates directly; mode "
+                             f"{self.name!r} has rows {self.row_labels} of which only {len(self.fixed)} do "
+                             f"(use affine() for its constrained dynamics)")
         qd = np.array(qd, dtype=np.result_type(qd, float))
         if self.fixed:
             qd[list(self.fixed)] = 0.0

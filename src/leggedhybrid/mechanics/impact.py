@@ -5,7 +5,7 @@ impact law (Sobotka (2.17)-(2.19)):
     q'^+   = q'^- + M^-1 J^T Lambda
 
 Which contact points take part is found iteratively, as described after (2.19):
-a participating point whose normal impulse does not push (Lambda_y <= 0) is
+a participating point whose normal impulse would pull (Lambda_y < 0) is
 released and the law re-solved; a point at ground level that was assumed not to
 participate but would move into the ground afterwards (normal velocity < 0) is
 added. All operations are holomorphic (no conjugation), so complex-step
