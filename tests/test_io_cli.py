@@ -61,5 +61,6 @@ def test_demo_writes_its_figures(tmp_path):
     out = subprocess.run([sys.executable, "-m", "leggedhybrid", "demo", "--out", str(tmp_path), "--steps", "6"],
                          capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
-    for name in ("snapshots.png", "phase_portrait.png", "walk.gif"):
+    for name in ("actuated_snapshots.png", "actuated_phase_portrait.png", "actuated_walk.gif", "passive_snapshots.png",
+                 "passive_phase_portrait.png", "passive_walk.gif"):
         assert (tmp_path / name).stat().st_size > 1000

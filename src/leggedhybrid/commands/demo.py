@@ -1,4 +1,11 @@
-"""``leggedhybrid demo``: the main job."""
+"""``leggedhybrid demo``: the main job -- plan, check and animate a walk.
+
+1. Plan the actuated compass gait of Sobotka 3.3 at (A, omega) = (0.4, 4) as a
+   boundary value problem (3.5), check it (Poincaré eigenvalues (4.14), contact
+   force, friction, scuffing) and walk it from a perturbed start.
+2. Find the passive limit cycle on a 0.0525 rad slope and walk it.
+3. Write snapshot series, stance-frame phase portraits and GIF animations.
+"""
 from __future__ import annotations
 
 import time
@@ -9,48 +16,84 @@ import numpy as np
 ORDER = 0
 
 
+def _walk(robot, system, x0, t0, steps, simulate):
+    return simulate(system, x0, (t0, t0 + 60), "stance_ref", stop_after={"exchange_to_ref": max(1, steps // 2)},
+                    max_events=4 * steps + 10)
+
+
 def cmd_demo(args) -> int:
-    """Walk the passive compass gait and draw it: snapshots, phase portrait, GIF."""
     import matplotlib
     matplotlib.use("Agg")
     from .. import viz
     from ..hybrid import simulate
-    from ..studies import passive_gait
+    from ..studies import ActuatedCompassGait, analyse_plan, passive_gait
 
+    if args.steps < 2:
+        raise ValueError(f"--steps must be at least 2, got {args.steps}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    print("leggedhybrid demo: the passive compass gait on a 0.0525 rad slope (Sobotka 2.3.1)")
+    t_start = time.perf_counter()
+    written = []
+
+    print("leggedhybrid demo")
+    print("1. actuated compass gait, beta_d = pi + 0.4 cos(4 t), PFL with K_P = 100, K_D = 10 sqrt 2 (Sobotka 3.3)")
+    gait = ActuatedCompassGait(0.4, 4.0)
+    motion, _ = gait.plan(polish=True)
+    plan = analyse_plan(gait, motion, "sensitivity")
+    m = plan.metrics
+    p = plan.params
+    print(f"   planned step (BVP): t0 = {p['t0']:.6f} s, beta0 = {p['beta0']:.6f}, alpha_dot0 = {p['alpha_dot0']:.6f}, "
+          f"beta_dot0 = {p['beta_dot0']:.6f}  (boundary residual {plan.residual:.1e})")
+    print(f"   stability: max |lambda| = {plan.max_abs_eigenvalue:.4f} "
+          f"({'stable' if plan.stable else 'unstable'}; Sobotka: 0.2606)")
+    print(f"   feasibility: min R_y = {m.min_Ry:.1f} N, max |R_x|/R_y = {m.max_friction_ratio:.3f} (< 0.8), "
+          f"swing foot scuffs for {m.scuffing_duration:.3f} s; speed {m.speed:.3f} m/s (Sobotka: 0.37)")
+    robot = gait.robot
+    direction = gait.direction(p["beta0"])
+    system = robot.hybrid_system(gait.controller, direction=direction)
+    x_star = gait.closed_loop.full(gait.initial_state(motion.p))
+    x_off = x_star + np.array([0, 0, -0.02, 0.04, 0, 0, 0.1, -0.1])
+    x_off[2] = np.pi - x_off[3] / 2                              # keep both feet on the ground
+    walk = _walk(robot, system, x_off, p["t0"], args.steps, simulate)
+    steps = [e for e in walk.events if e.transition.startswith("exchange")]
+    print(f"   walked {len(steps)} steps from a perturbed start ({walk.status}); step times "
+          f"{steps[0].t - p['t0']:.4f} s ... {steps[-1].t - steps[-2].t:.4f} s (planned {np.pi / 4:.4f} s)")
+    two = _walk(robot, system, x_star, p["t0"], 4, simulate)
+    fig, ax = viz.snapshot_series(robot, two, dt=0.1)
+    ax.set_title("Actuated compass gait (A, omega) = (0.4, 4): four steps towards -x (cf. Sobotka Fig. 3.5)")
+    written.append(viz.save_figure(fig, out / "actuated_snapshots.png", dpi=120))
+    fig, _ = viz.phase_portrait(walk.relabelled({"stance_other": robot.T_feet}), robot=robot)
+    fig.suptitle("Stance-leg phase portrait: the perturbed walk converges to the planned cycle")
+    written.append(viz.save_figure(fig, out / "actuated_phase_portrait.png", dpi=120))
+    written.append(viz.animate(robot, two, out / "actuated_walk.gif", fps=20))
+
+    print("2. passive compass gait on a 0.0525 rad slope (Sobotka 2.3.1)")
     g = passive_gait(slope=0.0525)
-    print(f"  limit cycle: step period {g.step_period:.4f} s, speed {g.speed:.4f} m/s, "
+    print(f"   limit cycle: step period {g.step_period:.4f} s, speed {g.speed:.4f} m/s, "
           f"max |lambda| = {g.max_abs_eigenvalue:.4f} ({'stable' if g.stable else 'unstable'})")
     from ..models import compass_gait
-    robot = compass_gait(slope=0.0525)
-    z0 = g.z + np.array([0.02, -0.05, 0.05])        # start off the cycle: watch it converge
-    traj = simulate(robot.hybrid_system(), robot.stance_state(*z0), (0, 60), "stance_ref",
-                    stop_after={"exchange_to_ref": args.steps // 2}, max_events=4 * args.steps)
-    print(f"  walked {sum(e.transition.startswith('exchange') for e in traj.events)} steps "
-          f"in {traj.final_time:.2f} s of simulated time ({traj.status})")
-    first = simulate(robot.hybrid_system(), robot.stance_state(*g.z), (0, 60), "stance_ref",
-                     stop_after={"exchange_to_ref": 2}, max_events=20)
-    fig, _ = viz.snapshot_series(robot, first, dt=0.1)
-    fig.suptitle("Passive compass gait, slope 0.0525 rad: four steps (cf. Sobotka Fig. 3.5)")
-    p1 = viz.save_figure(fig, out / "snapshots.png", dpi=120)
-    stance_frame = traj.relabelled({"stance_other": robot.T_feet})   # stance-leg coordinates
-    fig, _ = viz.phase_portrait(stance_frame, robot=robot)
-    fig.suptitle(f"Stance-leg phase portrait: {args.steps} steps from a perturbed start converge to the cycle")
-    p2 = viz.save_figure(fig, out / "phase_portrait.png", dpi=120)
-    short = simulate(robot.hybrid_system(), robot.stance_state(*g.z), (0, 4.0), "stance_ref", max_events=40)
-    p3 = viz.animate(robot, short, out / "walk.gif", fps=20)
-    for p in (p1, p2, p3):
-        print(f"  wrote {p}")
-    print(f"done in {time.perf_counter() - t0:.1f} s")
+    passive = compass_gait(slope=0.0525)
+    psys = passive.hybrid_system()
+    pwalk = _walk(passive, psys, passive.stance_state(*(g.z + np.array([0.02, -0.05, 0.05]))), 0.0, args.steps,
+                  simulate)
+    print(f"   walked {sum(e.transition.startswith('exchange') for e in pwalk.events)} steps ({pwalk.status})")
+    first = _walk(passive, psys, passive.stance_state(*g.z), 0.0, 4, simulate)
+    fig, ax = viz.snapshot_series(passive, first, dt=0.1)
+    ax.set_title("Passive compass gait, slope 0.0525 rad: four steps")
+    written.append(viz.save_figure(fig, out / "passive_snapshots.png", dpi=120))
+    fig, _ = viz.phase_portrait(pwalk.relabelled({"stance_other": passive.T_feet}), robot=passive)
+    fig.suptitle("Passive walker: a perturbed start converges to the limit cycle")
+    written.append(viz.save_figure(fig, out / "passive_phase_portrait.png", dpi=120))
+    written.append(viz.animate(passive, first, out / "passive_walk.gif", fps=20))
+
+    for path in written:
+        print(f"   wrote {path}")
+    print(f"done in {time.perf_counter() - t_start:.1f} s")
     return 0
 
 
-
 def register(sub):
-    d = sub.add_parser("demo", help="walk the compass gait and write figures and an animation")
+    d = sub.add_parser("demo", help="plan, check and animate a compass gait walk; figures and GIFs to --out")
     d.add_argument("--out", default="leggedhybrid-demo", help="output folder (default: ./leggedhybrid-demo)")
     d.add_argument("--steps", type=int, default=20, help="number of steps to walk (default 20)")
     d.set_defaults(func=cmd_demo)
