@@ -21,6 +21,18 @@ def _walk(robot, system, x0, t0, steps, simulate):
                     max_events=4 * steps + 10)
 
 
+def _figures(viz, robot, walk, four, name, title, out):
+    """Snapshot series, stance-frame phase portrait and GIF of one walker."""
+    fig, ax = viz.snapshot_series(robot, four, dt=0.1)
+    ax.set_title(title)
+    files = [viz.save_figure(fig, out / f"{name}_snapshots.png", dpi=120)]
+    fig, _ = viz.phase_portrait(walk.relabelled({"stance_other": robot.T_feet}), robot=robot)
+    fig.suptitle("Stance-leg phase portrait: a perturbed start converges to the cycle")
+    files.append(viz.save_figure(fig, out / f"{name}_phase_portrait.png", dpi=120))
+    files.append(viz.animate(robot, four, out / f"{name}_walk.gif", fps=20))
+    return files
+
+
 def cmd_demo(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
@@ -58,14 +70,9 @@ def cmd_demo(args) -> int:
     steps = [e for e in walk.events if e.transition.startswith("exchange")]
     print(f"   walked {len(steps)} steps from a perturbed start ({walk.status}); step times "
           f"{steps[0].t - p['t0']:.4f} s ... {steps[-1].t - steps[-2].t:.4f} s (planned {np.pi / 4:.4f} s)")
-    two = _walk(robot, system, x_star, p["t0"], 4, simulate)
-    fig, ax = viz.snapshot_series(robot, two, dt=0.1)
-    ax.set_title("Actuated compass gait (A, omega) = (0.4, 4): four steps towards -x (cf. Sobotka Fig. 3.5)")
-    written.append(viz.save_figure(fig, out / "actuated_snapshots.png", dpi=120))
-    fig, _ = viz.phase_portrait(walk.relabelled({"stance_other": robot.T_feet}), robot=robot)
-    fig.suptitle("Stance-leg phase portrait: the perturbed walk converges to the planned cycle")
-    written.append(viz.save_figure(fig, out / "actuated_phase_portrait.png", dpi=120))
-    written.append(viz.animate(robot, two, out / "actuated_walk.gif", fps=20))
+    four = _walk(robot, system, x_star, p["t0"], 4, simulate)
+    written += _figures(viz, robot, walk, four, "actuated",
+                        "Actuated compass gait (A, omega) = (0.4, 4): four steps towards -x (cf. Sobotka Fig. 3.5)", out)
 
     print("2. passive compass gait on a 0.0525 rad slope (Sobotka 2.3.1)")
     g = passive_gait(slope=0.0525)
@@ -77,14 +84,8 @@ def cmd_demo(args) -> int:
     pwalk = _walk(passive, psys, passive.stance_state(*(g.z + np.array([0.02, -0.05, 0.05]))), 0.0, args.steps,
                   simulate)
     print(f"   walked {sum(e.transition.startswith('exchange') for e in pwalk.events)} steps ({pwalk.status})")
-    first = _walk(passive, psys, passive.stance_state(*g.z), 0.0, 4, simulate)
-    fig, ax = viz.snapshot_series(passive, first, dt=0.1)
-    ax.set_title("Passive compass gait, slope 0.0525 rad: four steps")
-    written.append(viz.save_figure(fig, out / "passive_snapshots.png", dpi=120))
-    fig, _ = viz.phase_portrait(pwalk.relabelled({"stance_other": passive.T_feet}), robot=passive)
-    fig.suptitle("Passive walker: a perturbed start converges to the limit cycle")
-    written.append(viz.save_figure(fig, out / "passive_phase_portrait.png", dpi=120))
-    written.append(viz.animate(passive, first, out / "passive_walk.gif", fps=20))
+    four = _walk(passive, psys, passive.stance_state(*g.z), 0.0, 4, simulate)
+    written += _figures(viz, passive, pwalk, four, "passive", "Passive compass gait, slope 0.0525 rad: four steps", out)
 
     for path in written:
         print(f"   wrote {path}")

@@ -41,19 +41,9 @@ class CosineReference:
         return (np.atleast_1d(self.offset + A * c), np.atleast_1d(-A * w * s), np.atleast_1d(-A * w * w * c))
 
 
-@dataclass
-class SineReference:
-    """y_d = offset + A sin(omega t + phase), e.g. the monoped's beta_d = pi/2 + A sin(omega t)."""
-
-    offset: float
-    amplitude: float
-    omega: float
-    phase: float = 0.0
-
-    def __call__(self, t):
-        w, A = self.omega, self.amplitude
-        c, s = np.cos(w * t + self.phase), np.sin(w * t + self.phase)
-        return (np.atleast_1d(self.offset + A * s), np.atleast_1d(A * w * c), np.atleast_1d(-A * w * w * s))
+def SineReference(offset: float, amplitude: float, omega: float, phase: float = 0.0) -> CosineReference:
+    """y_d = offset + A sin(omega t + phase), e.g. the monoped's beta_d = pi/2 + A sin(omega t) (3.7)."""
+    return CosineReference(offset, amplitude, omega, phase - np.pi / 2)
 
 
 def _gain(K, k, name):
