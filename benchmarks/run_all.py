@@ -1,5 +1,8 @@
 """Run every benchmark (``make bench``): each prints ratios against a baseline run in the same process."""
 import bench_mechanics
+import bench_poincare
 
 if __name__ == "__main__":
     bench_mechanics.main()
+    print()
+    bench_poincare.main()

@@ -176,3 +176,14 @@ def test_bad_gait_inputs_raise():
         ActuatedCompassGait(-0.1, 4.0)
     with pytest.raises(ValueError, match="omega"):
         ActuatedCompassGait(0.4, 0.0)
+
+
+def test_plan_gait_falls_back_to_continuation_where_walking_does_not_settle():
+    """(0.2, 4.5), the small amplitude of Fig. 3.5: walking from the standard start does not settle."""
+    from leggedhybrid.analysis import PoincareMapError
+    from leggedhybrid.studies import plan_gait
+    with pytest.raises(PoincareMapError):
+        ActuatedCompassGait(0.2, 4.5).seed_by_iteration(steps=30)
+    plan = plan_gait(0.2, 4.5, method="central", polish=False)
+    assert plan.success and plan.residual < 1e-8
+    assert abs(plan.params["beta0"] - np.pi) > 0.05       # a real step, not the trivial beta0 = pi

@@ -33,9 +33,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)
+    from .analysis import PoincareMapError
     try:
         return args.func(args)
-    except ValueError as exc:
+    except (ValueError, PoincareMapError) as exc:
         print(f"leggedhybrid: error: {exc}", file=sys.stderr)
         return 2
 

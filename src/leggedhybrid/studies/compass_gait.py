@@ -168,15 +168,16 @@ class ActuatedCompassGait:
 
         Returns p = (t0, beta0, alpha_dot0, beta_dot0) or raises PoincareMapError.
         """
+        from ..analysis import PoincareMapError
         z = np.array([np.pi + self.A, 1.0, 0.0, 0.0])
         pm = self.poincare_map(-1, rtol=1e-10, atol=1e-12)
         for _ in range(steps):
             z_new = pm(z)
             if np.max(np.abs(z_new - z)) < tol:
-                z = z_new
-                break
+                return np.array([z_new[3], z_new[0], z_new[1], z_new[2]])
             z = z_new
-        return np.array([z[3], z[0], z[1], z[2]])
+        raise PoincareMapError(f"walking from the standard start did not settle in {steps} steps "
+                               f"(A={self.A}, omega={self.omega}); seed by continuation instead")
 
     def plan(self, guess=None, p0=None, polish: bool = False, tol: float = 1e-7):
         """Solve the step BVP by collocation (and polish it by shooting if asked).
@@ -228,6 +229,7 @@ class CompassGaitPlan:
     residual: float = float("nan")
     direction: int = 0
     motion: object = None
+    analysis_error: str = ""
 
     def to_json(self) -> dict:
         m = self.metrics
@@ -246,27 +248,46 @@ class CompassGaitPlan:
         return out
 
 
+#: steps shorter than this (|beta0 - pi|, rad) are the trivial standing solution, not a gait
+MIN_STEP_ANGLE = 1e-3
+
+
 def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity") -> CompassGaitPlan:
     """Stability and metrics of a planned step."""
     if not motion.success:
         return CompassGaitPlan(gait.A, gait.omega, False, motion.message, motion=motion)
+    if abs(motion.params["beta0"] - np.pi) < MIN_STEP_ANGLE:
+        return CompassGaitPlan(gait.A, gait.omega, False, "the BVP converged to the trivial solution beta0 = pi "
+                               "(legs together, zero step length)", motion.params, motion=motion)
+    from ..analysis import PoincareMapError, Stability
+    error = ""
     try:
         st, _ = gait.stability(motion, method)
-        msg = motion.message
-    except Exception as exc:  # a planned step the simulator cannot repeat (falls, double support)
-        from ..analysis import Stability
+    except PoincareMapError as exc:   # a planned step the simulator cannot repeat (falls, double support)
         st = Stability(np.zeros(0, complex), float("nan"), np.zeros(0), False)
-        msg = f"stability not computed: {exc}"
-    return CompassGaitPlan(gait.A, gait.omega, True, msg, motion.params, st.eigenvalues, st.max_abs_eigenvalue,
-                           st.singular_values, bool(st.stable), gait.metrics(motion), motion.residual,
-                           gait.direction(motion.params["beta0"]), motion)
+        error = f"stability not computed: {exc}"
+    return CompassGaitPlan(gait.A, gait.omega, True, motion.message, motion.params, st.eigenvalues,
+                           st.max_abs_eigenvalue, st.singular_values, bool(st.stable), gait.metrics(motion),
+                           motion.residual, gait.direction(motion.params["beta0"]), motion, error)
 
 
 def plan_gait(A: float, omega: float, *, method: str = "sensitivity", polish: bool = True,
               **params) -> CompassGaitPlan:
-    """Plan the actuated compass gait step for (A, omega) and analyse it (BVP polished by shooting)."""
+    """Plan the actuated compass gait step for (A, omega) and analyse it (BVP polished by shooting).
+
+    The BVP is seeded by walking (stable gaits); if that does not settle, by
+    continuation from the reference gait (0.4, 4) along a straight line in (A, omega).
+    """
+    from ..analysis import PoincareMapError
     gait = ActuatedCompassGait(A, omega, **params)
-    motion, _ = gait.plan(polish=polish)
+    try:
+        motion, _ = gait.plan(polish=polish)
+    except PoincareMapError:
+        motion = None
+    if motion is None or not motion.success or abs(motion.params.get("beta0", np.pi) - np.pi) < MIN_STEP_ANGLE:
+        reference, _ = ActuatedCompassGait(*REFERENCE_POINT, **params).plan()
+        seed = _continue_to(A, omega, reference, *REFERENCE_POINT)
+        motion, _ = gait.plan(guess=seed.phases, p0=seed.p, polish=polish) if seed.success else (seed, None)
     return analyse_plan(gait, motion, method)
 
 
@@ -334,12 +355,20 @@ class StabilityMap:
     min_Ry: np.ndarray
     max_friction_ratio: np.ndarray
     params: np.ndarray             # (len(A), len(omega), 4): t0, beta0, alpha_dot0, beta_dot0
+    scuffing_duration: np.ndarray = None
+    peak_torque: np.ndarray = None
+    messages: list = None          # per grid point: why it failed or could not be analysed ("" if fine)
     friction: float = 0.8
     method: str = "central"
 
     @property
+    def analysed(self) -> np.ndarray:
+        """Solved and with eigenvalues (a solved step the simulator cannot repeat is not)."""
+        return self.success & np.isfinite(self.max_abs_eigenvalue)
+
+    @property
     def stable(self) -> np.ndarray:
-        return self.success & (self.max_abs_eigenvalue < 1)
+        return self.analysed & (np.nan_to_num(self.max_abs_eigenvalue, nan=np.inf) < 1)
 
     def best(self, feasible: str = "contact"):
         """(A, omega, max|lambda|) of the fastest-converging stable, feasible gait."""
@@ -363,7 +392,8 @@ def stability_map(A_values, omega_values, *, executor=None, progress: bool = Tru
     rows = run_tasks(_row_task, [(float(A), [float(w) for w in omega_values], reference, method) for A in A_values],
                      executor=executor, progress=progress, desc="stability map rows")
     shape = (len(A_values), len(omega_values))
-    out = {k: np.full(shape, np.nan) for k in ("max_abs", "speed", "min_Ry", "ratio")}
+    out = {k: np.full(shape, np.nan) for k in ("max_abs", "speed", "min_Ry", "ratio", "scuff", "torque")}
+    messages = [["" for _ in omega_values] for _ in A_values]
     succ = np.zeros(shape, bool)
     cf = np.zeros(shape, bool)
     ff = np.zeros(shape, bool)
@@ -371,7 +401,11 @@ def stability_map(A_values, omega_values, *, executor=None, progress: bool = Tru
     par = np.full(shape + (4,), np.nan)
     for i, row in enumerate(rows):
         for j, pl in enumerate(row):
-            if pl is None or not pl.success:
+            if pl is None:
+                messages[i][j] = "not reached"
+                continue
+            messages[i][j] = pl.message if not pl.success else pl.analysis_error
+            if not pl.success:
                 continue
             succ[i, j] = True
             out["max_abs"][i, j] = pl.max_abs_eigenvalue
@@ -381,5 +415,6 @@ def stability_map(A_values, omega_values, *, executor=None, progress: bool = Tru
             m = pl.metrics
             cf[i, j], ff[i, j] = m.contact_feasible, m.friction_feasible
             out["speed"][i, j], out["min_Ry"][i, j], out["ratio"][i, j] = m.speed, m.min_Ry, m.max_friction_ratio
+            out["scuff"][i, j], out["torque"][i, j] = m.scuffing_duration, m.peak_torque
     return StabilityMap(A_values, omega_values, succ, out["max_abs"], eig, cf, ff, out["speed"], out["min_Ry"],
-                        out["ratio"], par, method=method)
+                        out["ratio"], par, out["scuff"], out["torque"], messages, method=method)

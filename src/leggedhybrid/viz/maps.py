@@ -22,24 +22,34 @@ def _axes(ax, ncols=1, figsize=None):
 
 def stability_panel(ax, x, y, max_abs, success, feasible, *, xlabel="omega [rad/s]", ylabel="A [rad]",
                     title=None, size_range=(15, 260)):
-    """One panel: ``max_abs``, ``success``, ``feasible`` have shape (len(y), len(x))."""
+    """One panel: ``max_abs``, ``success``, ``feasible`` have shape (len(y), len(x)).
+
+    Squares: solved but infeasible; crosses: feasible and unstable; circles:
+    feasible and stable (size grows as max |lambda| shrinks); diamonds: feasible
+    but not analysed (the simulator could not repeat the planned step); dots:
+    no solution.
+    """
     X, Y = np.meshgrid(x, y)
-    stable = success & (max_abs < 1)
+    analysed = success & np.isfinite(max_abs)
+    lam = np.where(analysed, max_abs, np.inf)
+    stable = analysed & (lam < 1)
     good = stable & feasible
-    lam = np.where(good, max_abs, np.nan)
     lo, hi = size_range
-    sizes = lo + (hi - lo) * (1 - np.clip(lam, 0, 1))
+    sizes = lo + (hi - lo) * (1 - np.clip(np.where(good, lam, 1.0), 0, 1))
     ax.scatter(X[good], Y[good], s=sizes[good], facecolors="none", edgecolors="tab:blue", linewidths=1.4,
                label="stable, feasible", gid="stable")
-    unstable = success & ~stable
+    unstable = analysed & ~stable & feasible
     ax.scatter(X[unstable], Y[unstable], marker="x", color="tab:red", s=40, label="unstable", gid="unstable")
-    infeasible = stable & ~feasible
+    infeasible = success & ~feasible
     ax.scatter(X[infeasible], Y[infeasible], marker="s", facecolors="none", edgecolors="k", s=45,
                label="infeasible", gid="infeasible")
+    unknown = success & feasible & ~analysed
+    ax.scatter(X[unknown], Y[unknown], marker="D", facecolors="none", edgecolors="0.5", s=30,
+               label="not analysed", gid="not_analysed")
     none = ~success
     ax.scatter(X[none], Y[none], marker=".", color="0.7", s=8, label="no solution", gid="none")
     if good.any():
-        i, j = np.unravel_index(np.nanargmin(lam), lam.shape)
+        i, j = np.unravel_index(np.argmin(np.where(good, lam, np.inf)), lam.shape)
         ax.annotate(f"min {lam[i, j]:.4f}", (X[i, j], Y[i, j]), textcoords="offset points", xytext=(8, 8),
                     fontsize=8)
     ax.set_xlabel(xlabel)
