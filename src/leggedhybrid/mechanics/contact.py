@@ -142,9 +142,11 @@ class ModeDynamics:
         the drift and every input column.
         """
         # The controller and the vector field ask for the same state in turn: reuse it.
-        real = isinstance(q, np.ndarray) and isinstance(qd, np.ndarray) and q.dtype == float and qd.dtype == float
-        if real:
-            key = q.tobytes() + qd.tobytes()
+        # (also for complex states: complex-step Jacobians evaluate each perturbation twice)
+        memo = (isinstance(q, np.ndarray) and isinstance(qd, np.ndarray) and q.ndim == 1
+                and q.dtype.kind in "fc" and qd.dtype.kind in "fc")
+        if memo:
+            key = q.dtype.char.encode() + q.tobytes() + qd.dtype.char.encode() + qd.tobytes()
             if self._memo is not None and self._memo[0] == key:
                 return self._memo[1]
         M, h, J, Jd = self.terms(q, qd)
@@ -161,7 +163,7 @@ class ModeDynamics:
         rhs[:n, 1:] = B
         sol = np.linalg.solve(K, rhs)
         out = AffineDynamics(sol[:n, 0], sol[:n, 1:], sol[n:, 0], sol[n:, 1:])
-        if real:
+        if memo:
             self._memo = (key, out)
         return out
 
