@@ -187,3 +187,14 @@ def test_plan_gait_falls_back_to_continuation_where_walking_does_not_settle():
     plan = plan_gait(0.2, 4.5, method="central", polish=False)
     assert plan.success and plan.residual < 1e-8
     assert abs(plan.params["beta0"] - np.pi) > 0.05       # a real step, not the trivial beta0 = pi
+
+
+def test_newton_on_the_hybrid_poincare_map_finds_the_bvp_solution(gait, planned):
+    """Shooting on the hybrid simulator: Newton on P(z) - z from a rough start lands on the BVP's fixed point."""
+    from leggedhybrid.analysis import find_limit_cycle
+    p = planned[0].p
+    pm = gait.poincare_map(gait.direction(p[1]))
+    z_bvp = np.array([p[1], p[2], p[3], p[0]])
+    lc = find_limit_cycle(pm, z_bvp + np.array([0.01, -0.02, 0.02, 0.01]), settle_steps=0)
+    assert lc.residual < 1e-11
+    np.testing.assert_allclose(lc.z, z_bvp, atol=1e-8)
