@@ -19,7 +19,10 @@ With ``sensitivity=True`` the variational equations Phi' = (df/dx) Phi are
 integrated alongside and mapped across every event with the saltation matrix
 (Sobotka (4.10), with the time derivatives of guard and reset included)
     Xi = Dg + (f+ - Dg f- - dg/dt) (ds/dx) / (ds/dx f- + ds/dt),
-so monodromy matrices need no finite differences of the flow.
+so monodromy matrices need no finite differences of the flow. A transition that
+fires on entry with its guard already past zero (a ZMP outside the foot right
+after a landing) is not a crossing: its time moves only with the segment start,
+so dtau is that start's and the jump is Dg alone.
 """
 from __future__ import annotations
 
@@ -185,6 +188,10 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
         if t0_sensitivity:
             S = np.column_stack([S, -np.real(system.closed_loop(mode)(t0, x0))])
     k = 0 if S is None else S.shape[1]
+    # derivative of the current segment's start time w.r.t. the seeds (the t0 column, then each event's dtau)
+    tau_seed = None if S is None else np.zeros(k)
+    if S is not None and t0_sensitivity:
+        tau_seed[-1] = 1.0
 
     segments, events = [], []
     counts: dict[str, int] = {}
@@ -197,6 +204,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
 
         # --- masking and immediate firing at the segment start
         fire_now = None
+        entry_off_zero = False   # fire_on_entry with the guard already past zero: no crossing time to vary
         guards = []
         for tr in outgoing:
             s0 = float(np.real(system.guard_value(tr, t, x)))
@@ -211,7 +219,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 # is held on the firing side, so it fires only after leaving and coming back.
                 start = float(head) if head != 0 else float(tr.direction or 1)
             elif tr.fire_on_entry and ((tr.direction == -1 and s0 < 0) or (tr.direction == 1 and s0 > 0)):
-                fire_now = fire_now or tr
+                if fire_now is None:
+                    fire_now, entry_off_zero = tr, True
             guards.append(_Guard(system, tr, n, t, start))
         rates = [_GuardRate(system, tr, rhs, n) for tr in outgoing if tr.direction != 0] if detect_grazing else []
         rate_of = [i for i, tr in enumerate(outgoing) if tr.direction != 0] if detect_grazing else []
@@ -319,13 +328,20 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             Gx = jacobian(lambda z: system.apply_reset(tr_fired, t_e, z).x, x_minus, derivative_method)
             Gt = derivative(lambda tt: system.apply_reset(tr_fired, tt, x_minus).x, t_e, derivative_method)
             f_plus = system.closed_loop(r.mode)(t_e, ev.x_plus)
-            denom = float(np.real(sx @ f_minus + st))
-            Xi = Gx + np.outer(f_plus - Gx @ f_minus - Gt, sx) / denom
-            dtau = -(sx @ phi_minus) / denom
-            ev.saltation = np.real(Xi)
+            if fire_now is not None and entry_off_zero:
+                # Fired on entry with the guard strictly on the firing side: the event happens at the
+                # segment start whatever the perturbation, so its time varies only as that start does.
+                dtau = tau_seed
+                ev.saltation = np.real(Gx)
+            else:
+                denom = float(np.real(sx @ f_minus + st))
+                Xi = Gx + np.outer(f_plus - Gx @ f_minus - Gt, sx) / denom
+                dtau = -(sx @ phi_minus) / denom
+                ev.saltation = np.real(Xi)
             ev.dtau = np.real(dtau)
             ev.dx_plus = np.real(Gx @ phi_minus + np.outer(Gx @ f_minus + Gt, dtau))
-            S = ev.saltation @ phi_minus
+            S = ev.dx_plus - np.outer(np.real(f_plus), ev.dtau)
+            tau_seed = ev.dtau
 
         counts[tr_fired.name] = counts.get(tr_fired.name, 0) + 1
         t, x, mode = t_e, ev.x_plus, r.mode
