@@ -32,13 +32,80 @@ class EquationsOfMotion:
     G: sp.Matrix | None = None
 
 
-def _light_simplify(e: sp.Expr) -> sp.Expr:
-    """Cheap simplification that keeps generated code short (sin^2 + cos^2 = 1)."""
+#: expressions with at most this many operations after trig linearisation also get sympy's trigsimp
+TRIGSIMP_MAX_OPS = 60
+
+
+def _product_to_sum(a: sp.Expr, b: sp.Expr) -> sp.Expr:
+    """a * b for a, b each a number, sin(x) or cos(y), as a sum of single sines and cosines."""
+    if not isinstance(a, (sp.sin, sp.cos)) or not isinstance(b, (sp.sin, sp.cos)):
+        return a * b
+    x, y = a.args[0], b.args[0]
+    half = sp.Rational(1, 2)
+    if isinstance(a, sp.sin) and isinstance(b, sp.sin):
+        return half * (sp.cos(x - y) - sp.cos(x + y))
+    if isinstance(a, sp.cos) and isinstance(b, sp.cos):
+        return half * (sp.cos(x - y) + sp.cos(x + y))
+    if isinstance(a, sp.sin):
+        return half * (sp.sin(x + y) + sp.sin(x - y))
+    return half * (sp.sin(x + y) - sp.sin(x - y))
+
+
+def trig_linearize(e: sp.Expr) -> sp.Expr:
+    """Rewrite every product of sines and cosines as a sum of single ones (product-to-sum).
+
+    For the planar chains of legged robots (trigonometric polynomials of linear
+    combinations of the angles) this is a canonical form: like terms collect,
+    sin^2 + cos^2 = 1 and the cos(q_i + ... + q_j) of relative angles appear by
+    themselves. It is pure algebra, so it stays fast for 7-DOF models where
+    ``trigsimp`` takes minutes per entry.
+    """
     e = sp.expand(e)
-    try:
-        return sp.trigsimp(e)
-    except Exception:  # pragma: no cover - trigsimp robustness
-        return e
+    out = []
+    for term in sp.Add.make_args(e):
+        rest, trig = [], []
+        for f in sp.Mul.make_args(term):
+            base, ex = f.as_base_exp()
+            if isinstance(base, (sp.sin, sp.cos)) and ex.is_Integer and ex > 0:
+                trig += [base] * int(ex)
+            else:
+                rest.append(f)
+        if len(trig) <= 1:
+            out.append(term)
+            continue
+        acc = [(sp.S.One, trig[0])]          # sum of coefficient * (1 | sin | cos)
+        for f in trig[1:]:
+            nxt = []
+            for c, g in acc:
+                for p in sp.Add.make_args(sp.expand(_product_to_sum(g, f))):
+                    k, tf = sp.S.One, sp.S.One
+                    for ff in sp.Mul.make_args(p):
+                        if isinstance(ff, (sp.sin, sp.cos)):
+                            tf = ff
+                        else:
+                            k = k * ff
+                    nxt.append((c * k, tf))
+            acc = nxt
+        acc = [c * g for c, g in acc]
+        out.append(sp.Mul(*rest) * sp.Add(*acc))
+    return sp.expand(sp.Add(*out))
+
+
+def _light_simplify(e: sp.Expr) -> sp.Expr:
+    """Cheap simplification that keeps generated code short.
+
+    Trig linearisation (:func:`trig_linearize`) first; small results are then
+    offered to ``trigsimp`` and its answer kept when it is not longer.
+    """
+    e = trig_linearize(e)
+    if sp.count_ops(e) <= TRIGSIMP_MAX_OPS:
+        try:
+            t = sp.trigsimp(e)
+            if sp.count_ops(t) <= sp.count_ops(e):
+                return t
+        except Exception:  # pragma: no cover - trigsimp robustness
+            pass
+    return e
 
 
 def energies(model: MechanicalModel) -> tuple[sp.Expr, sp.Expr]:
