@@ -206,8 +206,12 @@ class MultiPhaseBVP:
         return solve_ivp(lambda t, x: np.real(ph.vector_field(t, x, p)), (t0, t0 + T), np.asarray(x0, float),
                          method="DOP853", rtol=rtol, atol=atol, dense_output=dense)
 
-    def shoot(self, starts0, p0, *, rtol: float = 1e-12, atol: float = 1e-13, tol: float = 1e-12) -> BVPResult:
-        """Multiple shooting: unknowns are every phase's start state and p."""
+    def shoot(self, starts0, p0, *, rtol: float = 1e-12, atol: float = 1e-13, tol: float = 1e-12,
+              maxfev: int | None = None) -> BVPResult:
+        """Multiple shooting: unknowns are every phase's start state and p.
+
+        ``maxfev`` bounds the evaluations of the conditions (default 400 per unknown).
+        """
         if isinstance(starts0, BVPResult):
             p0 = starts0.p if p0 is None else p0
             starts0 = [ph.start for ph in starts0.phases]
@@ -223,7 +227,7 @@ class MultiPhaseBVP:
             return self.residual(starts, ends, p)
 
         self.check_dimensions(self._split(w0[: self.n_bvp]), self._split(w0[: self.n_bvp]), p0)
-        sol = root(F, w0, method="hybr", options={"xtol": tol, "maxfev": 400 * w0.size})
+        sol = root(F, w0, method="hybr", options={"xtol": tol, "maxfev": maxfev or 400 * w0.size})
         w = sol.x
         starts = self._split(w[: self.n_bvp])
         p = w[self.n_bvp:]
