@@ -64,3 +64,20 @@ def test_demo_writes_its_figures(tmp_path):
     for name in ("actuated_snapshots.png", "actuated_phase_portrait.png", "actuated_walk.gif", "passive_snapshots.png",
                  "passive_phase_portrait.png", "passive_walk.gif"):
         assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_cli_json_is_strict_json_with_null_for_missing_numbers(capsys):
+    """NaN/inf ("not computed") must come out as null: strict JSON readers reject NaN."""
+    import json
+
+    import numpy as np
+
+    from leggedhybrid.commands.common import emit
+
+    def reject(token):
+        raise ValueError(f"non-standard JSON constant {token}")
+
+    emit({"a": float("nan"), "b": [1.0, np.inf, np.float64(2.5)], "c": np.array([np.nan, 3.0]), "d": np.int64(4)},
+         True, [])
+    d = json.loads(capsys.readouterr().out, parse_constant=reject)
+    assert d == {"a": None, "b": [1.0, None, 2.5], "c": [None, 3.0], "d": 4}

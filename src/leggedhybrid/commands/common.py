@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-__all__ = ["param", "emit", "fmt_eig", "executor_from_args", "grid", "add_executor_arguments"]
+__all__ = ["param", "emit", "json_safe", "fmt_eig", "executor_from_args", "grid", "add_executor_arguments"]
 
 
 def param(text: str):
@@ -19,9 +19,27 @@ def param(text: str):
         raise argparse.ArgumentTypeError(f"--param {name}: value must be a number, got {value!r}") from None
 
 
+def json_safe(obj):
+    """obj with every non-finite float (NaN, inf: "not computed") as None, so the output is strict JSON."""
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    return obj
+
+
 def emit(obj, as_json: bool, lines):
+    """Print ``obj`` as strict JSON (non-finite numbers as null) or the human-readable ``lines``."""
     if as_json:
-        print(json.dumps(obj, indent=1))
+        print(json.dumps(json_safe(obj), indent=1, allow_nan=False))
     else:
         for line in lines:
             print(line)

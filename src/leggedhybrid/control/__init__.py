@@ -1,4 +1,6 @@
-"""Controllers: computed torque, partial feedback linearisation tracking, saturation."""
+"""Controllers: computed torque and PFL tracking, saturation, ZMP invariance control."""
 from .tracking import ComputedTorque, CosineReference, PFLTracking, Reference, Saturated, SineReference
+from .zmp import Equilibrium, Separatrix, ZMPHold, ZMPZeroDynamics, zmp_affine, zmp_hold_input
 
-__all__ = ["PFLTracking", "ComputedTorque", "Saturated", "Reference", "CosineReference", "SineReference"]
+__all__ = ["PFLTracking", "ComputedTorque", "Saturated", "Reference", "CosineReference", "SineReference",
+           "zmp_affine", "zmp_hold_input", "ZMPHold", "Equilibrium", "Separatrix", "ZMPZeroDynamics"]

@@ -119,7 +119,8 @@ class Monoped(Robot):
     def zmp(self, x, u):
         """r_zmp = T_z / R_y in stable support, measured from the left edge (Sobotka (2.24), A.2.3)."""
         q, qd = self.split(x)
-        return self.dynamics("support").zmp(q, qd, u) - q[0]
+        with np.errstate(divide="ignore", invalid="ignore"):     # R_y = 0 at a lift-off: ZMP undefined
+            return self.dynamics("support").zmp(q, qd, u) - q[0]
 
     def support_forces(self, x, u):
         """(R_x, R_y, T_z) of stable support, T_z about the left edge (A.2.3)."""
