@@ -2,5 +2,6 @@
 from .base import Parameter, Robot
 from .compass_gait import CompassGait, compass_gait
 from .monoped import Monoped, monoped
+from .semiquad import SemiQuad, semiquad
 
-__all__ = ["Robot", "Parameter", "CompassGait", "compass_gait", "Monoped", "monoped"]
+__all__ = ["Robot", "Parameter", "CompassGait", "compass_gait", "Monoped", "monoped", "SemiQuad", "semiquad"]

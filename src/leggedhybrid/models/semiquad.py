@@ -1,0 +1,433 @@
+"""The SemiQuad of Hareide 2014 (chapter 3): five links, a passive ankle, four motors.
+
+Coordinates (Hareide Fig. 3/4, (1)): q = (x_b, y_b, q1, ..., q5). ``(x_b, y_b)``
+is the stance foot (the base of the chain), ``q1`` the passive ankle angle of
+the stance shin measured from the ground, ``q2..q5`` the relative joint angles
+(stance knee, stance hip, swing hip, swing knee); link i has the absolute angle
+q1 + ... + qi. With the stance foot held (contact mode ``stance``) the minimal
+coordinates q1..q5 are Hareide's 5-DOF model (18) with B = [0; I_4].
+
+Mass centres, Hareide (1): links 1-3 (stance shin, stance thigh, body) at
+l_i - s_i from their lower joint, links 4-5 (swing thigh, swing shin) at s_i.
+The legs are mirror images and the body's centre is its midpoint, so the same
+equations describe both halves of the gait (the relabelling F^{2-3}, F^{4-1}
+of (47)-(48) is exact): ``_check_params`` enforces this.
+
+Thesis discrepancies (derived and tested here, see docs/models/semiquad.md):
+
+* (1): the y-component of P_5 has ``s_4 sin(q1+..+q4)`` where ``l_4`` belongs
+  (its x-component and Appendix C have l_4);
+* (11)/(12): the rotational energy of a link is 1/2 I w^2 (Appendix C has the
+  1/2; (11) drops it);
+* (52): the Bernstein basis exponent is n - i, not n - 1 (Appendix B is right);
+* Appendix C motors: a rotor behind a gear of ratio N turning at N q_j' has the
+  energy 1/2 N^2 I_m q_j'^2, not 1/2 N I_m q_j'^2. The thesis gives no values
+  for N or I_m; they are parameters here (``I_m = 0``, motors off, by default).
+  Like Appendix C the rotor energy uses the relative joint rate only, so the
+  rotors never enter the passive-ankle row of M (nor alpha, beta, gamma of (34)).
+
+The impact (20)-(30) is the inelastic, no-slip impact of the swing foot in the
+7-DOF (unpinned) model: :meth:`SemiQuad.impact` uses the library's impact law
+with the participation check, :meth:`SemiQuad.impact_literal` solves (27)
+verbatim; the tests check they agree.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..hybrid.system import HybridSystem, Mode, Reset, Transition
+from ..mechanics import Body, ContactMode, MechanicalModel
+from .base import Parameter, Robot
+
+__all__ = ["SemiQuad", "semiquad", "Touchdown", "TABLE1", "TORQUE_LIMIT", "F_POS", "START_POSTURE", "START_THETA"]
+
+#: Hareide Table 1: (mass [kg], length [m], mass-centre location s [m], inertia about the COM [kg m^2])
+TABLE1 = {
+    1: (0.40, 0.15, 0.083, 0.0034),
+    2: (3.21, 0.15, 0.139, 0.0043),
+    3: (6.618, 0.375, 0.1875, 0.3157),
+    4: (3.21, 0.15, 0.139, 0.0043),
+    5: (0.40, 0.15, 0.083, 0.0034),
+}
+#: actuator limit |tau_i| <= 40 N m, Hareide (57)
+TORQUE_LIMIT = 40.0
+#: the matrix of the swap laws F^{2-3}, F^{4-1} (47)-(48), positions and velocities alike
+F_POS = np.array([[1, 1, 1, 1, 1],
+                  [0, 0, 0, 0, -1],
+                  [0, 0, 0, -1, 0],
+                  [0, 0, -1, 0, 0],
+                  [0, -1, 0, 0, 0]], dtype=float)
+#: starting posture of every gait of Appendix A: theta = 2.2 and the first column of P_1, both feet down
+START_THETA = 2.2
+START_POSTURE = (-1.3, -0.9, -0.9, -1.3)
+
+
+@dataclass
+class Touchdown:
+    """Outcome of a swing-foot touchdown in minimal coordinates, before and after the swap.
+
+    ``qd_plus`` are the post-impact rates in the old labelling, ``q_new``/``qd_new``
+    the state after F^{2-3}/F^{4-1}; ``impulse`` is (F_T, F_N) at the landing foot
+    (Hareide's F_2, (28)-(29)). The impact is (27)-(30), which lets the old stance foot
+    go; ``stance_lifts`` tells whether it really leaves the ground (its post-impact normal
+    velocity is >= 0), and ``participating`` is the contact set of the participation
+    check (("swing_foot",) when the thesis's assumption holds, both feet when the old
+    stance foot would be driven into the ground: a double support the gait does not have).
+    """
+
+    q: np.ndarray
+    qd_minus: np.ndarray
+    qd_plus: np.ndarray
+    q_new: np.ndarray
+    qd_new: np.ndarray
+    impulse: np.ndarray
+    old_stance_velocity: np.ndarray
+    stance_lifts: bool
+    participating: tuple
+    model: str
+    stance_impulse: np.ndarray = None       # impulse on the old stance foot ("physical" double-support impact)
+
+
+class SemiQuad(Robot):
+    """The SemiQuad robot (Hareide chapter 3). Use :func:`semiquad` to build one."""
+
+    name = "semiquad"
+    parameter_specs = (
+        [Parameter(f"m{i}", TABLE1[i][0], "positive", f"mass of link {i} [kg]") for i in range(1, 6)]
+        + [Parameter(f"l{i}", TABLE1[i][1], "positive", f"length of link {i} [m]") for i in range(1, 6)]
+        + [Parameter(f"s{i}", TABLE1[i][2], "nonnegative", f"mass-centre location s of link {i} [m], Hareide (1)")
+           for i in range(1, 6)]
+        + [Parameter(f"I{i}", TABLE1[i][3], "nonnegative", f"inertia of link {i} about its mass centre [kg m^2]")
+           for i in range(1, 6)]
+        + [Parameter("g", 9.81, "positive", "gravity [m/s^2]"),
+           Parameter("I_m", 0.0, "nonnegative", "rotor inertia of each motor [kg m^2] (thesis: not given; 0 = off)"),
+           Parameter("N_gear", 50.0, "positive", "gear ratio of each motor (thesis: not given)")]
+    )
+    contact_modes = [
+        ContactMode("stance", 1, (("stance_foot", "x"), ("stance_foot", "y")), "stance foot pinned: the 5-DOF model (18)"),
+        ContactMode("double", 2, (("stance_foot", "x"), ("stance_foot", "y"), ("swing_foot", "x"), ("swing_foot", "y")),
+                    "both feet on the ground (3 DOF, over-actuated)"),
+        ContactMode("flight", 0, (), "no ground contact (7 DOF)"),
+    ]
+    contact_points = ("stance_foot", "swing_foot")
+    skeleton = (("stance_foot", "knee1"), ("knee1", "hip1"), ("hip1", "hip2"), ("hip2", "knee2"),
+                ("knee2", "swing_foot"))
+    mass_points = ("com1", "com2", "com3", "com4", "com5")
+    base_coordinates = ("x_b", "y_b")
+    torque_limit = TORQUE_LIMIT
+    #: index of theta = q1 in the minimal coordinates, and of the minimal coordinates in q
+    theta_index = 0
+    minimal = (2, 3, 4, 5, 6)
+
+    def _check_params(self):
+        p = self.params
+        for a, b in ((1, 5), (2, 4)):
+            for k in ("m", "l", "s", "I"):
+                if p[f"{k}{a}"] != p[f"{k}{b}"]:
+                    raise ValueError(f"the legs must be mirror images (Hareide 2.1): {k}{a}={p[f'{k}{a}']} "
+                                     f"but {k}{b}={p[f'{k}{b}']}")
+        if abs(p["s3"] - p["l3"] / 2) > 1e-12:
+            raise ValueError(f"the body's mass centre must be its midpoint (Hareide 3.1): s3 must equal l3/2="
+                             f"{p['l3'] / 2}, got s3={p['s3']}")
+        for i in range(1, 6):
+            if p[f"s{i}"] > p[f"l{i}"]:
+                raise ValueError(f"s{i}={p[f's{i}']} must not exceed the link length l{i}={p[f'l{i}']}")
+
+    def _mechanical_model(self) -> MechanicalModel:
+        xb, yb = sp.symbols("x_b y_b")
+        q = sp.symbols("q1:6")
+        m = sp.symbols("m1:6")
+        l = sp.symbols("l1:6")
+        s = sp.symbols("s1:6")
+        inertia = sp.symbols("I1:6")
+        g, I_m, N = sp.symbols("g I_m N_gear")
+        ang = [sum(q[: i + 1]) for i in range(5)]            # absolute link angles
+        e = [sp.Matrix([sp.cos(a), sp.sin(a)]) for a in ang]
+        joints = [sp.Matrix([xb, yb])]
+        for i in range(5):
+            joints.append(joints[-1] + l[i] * e[i])            # foot, knee1, hip1, hip2, knee2, swing foot
+        # Hareide (1): links 1-3 at l_i - s_i from their lower joint, links 4-5 at s_i
+        com = [joints[i] + ((l[i] - s[i]) if i < 3 else s[i]) * e[i] for i in range(5)]
+        bodies = [Body(f"link{i + 1}", m[i], com[i], inertia[i], ang[i]) for i in range(5)]
+        # motor rotors: 1/2 N^2 I_m q_j'^2 (Appendix C with the reflected inertia N^2 I_m)
+        bodies += [Body(f"rotor{j}", 0, sp.Matrix([xb, yb]), N**2 * I_m, q[j - 1]) for j in range(2, 6)]
+        B = sp.zeros(7, 4)
+        for j in range(4):
+            B[3 + j, j] = 1
+        specs = {sp.Symbol(sp_.name): sp_.default for sp_ in self.parameter_specs}
+        return MechanicalModel(
+            name="semiquad",
+            coordinates=[xb, yb, *q],
+            parameters=specs,
+            bodies=bodies,
+            actuation=B,
+            points={"stance_foot": joints[0], "swing_foot": joints[5], "knee1": joints[1], "hip1": joints[2],
+                    "hip2": joints[3], "knee2": joints[4], **{f"com{i + 1}": com[i] for i in range(5)}},
+            contact_points=["stance_foot", "swing_foot"],
+            gravity=sp.Matrix([0, -g]),
+        )
+
+    # ------------------------------------------------------------ helpers
+    @property
+    def total_mass(self) -> float:
+        return float(sum(self.params[f"m{i}"] for i in range(1, 6)))
+
+    @property
+    def leg_length(self) -> float:
+        """Leg length l = l1 + l2 used in the Froude number (62)."""
+        return float(self.params["l1"] + self.params["l2"])
+
+    def full_q(self, q5, base=(0.0, 0.0)):
+        """7-vector (x_b, y_b, q1..q5) from the minimal coordinates (base at ``base``)."""
+        q5 = np.asarray(q5)
+        out = np.zeros(q5.shape[:-1] + (7,) if q5.ndim > 1 else 7, dtype=np.result_type(q5, float))
+        out[..., :2] = base
+        out[..., 2:] = q5
+        return out
+
+    def full_state(self, x10, base=(0.0, 0.0)):
+        """14-state (q, q') of the 7-DOF model from a 10-state of the stance mode."""
+        x10 = np.asarray(x10)
+        return np.concatenate([self.full_q(x10[:5], base), np.zeros(2, dtype=x10.dtype), x10[5:]])
+
+    def minimal_state(self, x14):
+        x14 = np.asarray(x14)
+        return np.concatenate([x14[2:7], x14[9:14]])
+
+    def swing_height(self, q5):
+        """Height of the swing foot above the ground, Hareide (19)/(74), for q = (q1..q5)."""
+        q5 = np.asarray(q5)
+        p = self.params
+        ang = np.cumsum(q5, axis=0)
+        return sum(p[f"l{i + 1}"] * np.sin(ang[i]) for i in range(5))
+
+    def swing_position(self, q5):
+        """(x, y) of the swing foot relative to the stance foot, Hareide (19)."""
+        q5 = np.asarray(q5)
+        p = self.params
+        ang = np.cumsum(q5, axis=0)
+        return np.array([sum(p[f"l{i + 1}"] * np.cos(ang[i]) for i in range(5)),
+                         sum(p[f"l{i + 1}"] * np.sin(ang[i]) for i in range(5))])
+
+    def foot_distance(self, q5) -> float:
+        """Horizontal distance between the feet."""
+        return float(self.swing_position(q5)[0])
+
+    def touchdown_theta(self, shape, near: float | None = None) -> float:
+        """The ankle angle theta at which the posture ``shape`` = (q2..q5) has the swing foot on the ground.
+
+        y_sw(theta) = A sin(theta) + B cos(theta) has two roots a half-turn apart;
+        the one with the body above the ground (or the one closest to ``near``) is returned.
+        """
+        shape = np.asarray(shape, dtype=float)
+        if shape.shape != (4,):
+            raise ValueError(f"shape must hold (q2, q3, q4, q5), got shape {shape.shape}")
+        p = self.params
+        rel = np.concatenate([[0.0], np.cumsum(shape)])
+        A = sum(p[f"l{i + 1}"] * np.cos(rel[i]) for i in range(5))
+        B = sum(p[f"l{i + 1}"] * np.sin(rel[i]) for i in range(5))
+        base = np.arctan2(-B, A)           # A sin t + B cos t = 0  <=>  tan t = -B / A
+        roots = [(base + k * np.pi) % (2 * np.pi) for k in (0, 1)]
+        roots = [r - 2 * np.pi if r > np.pi else r for r in roots]
+        if near is not None:
+            return float(min(roots, key=lambda r: abs(r - near)))
+        def body_height(t):
+            q = np.concatenate([[t], shape])
+            return self.point("hip1", self.full_q(q))[1] + self.point("hip2", self.full_q(q))[1]
+        return float(max(roots, key=body_height))
+
+    # --------------------------------------------------- update laws (46)-(48)
+    @staticmethod
+    def shift(q, qd):
+        """F^{1-2} and F^{3-4} (46): the identity at theta' = 0."""
+        return np.array(q, copy=True), np.array(qd, copy=True)
+
+    @staticmethod
+    def swap(q, qd, sign: int):
+        """F^{2-3} (``sign=+1``) and F^{4-1} (``sign=-1``) of (47)-(48) on the minimal coordinates.
+
+        q1+ = q1 + ... + q5 + sign pi, q_{k}+ = -q_{7-k} (k = 2..5); velocities alike without the pi.
+        """
+        if sign not in (1, -1):
+            raise ValueError(f"sign must be +1 (F^2-3) or -1 (F^4-1), got {sign!r}")
+        q = np.asarray(q)
+        qd = np.asarray(qd)
+        return F_POS @ q + np.array([sign * np.pi, 0, 0, 0, 0]), F_POS @ qd
+
+    # ------------------------------------------------------------ impacts
+    def impact_literal(self, q5, qd5):
+        """Hareide (20)-(30) verbatim: the 7x7 KKT system (27) for (q_e'^+, F_2).
+
+        Returns (qd_e_plus (7,), F_2 (2,)) with q_e = (x_b, y_b, q1..q5), the
+        stance foot at rest before the impact (24) and the swing foot of (19)
+        brought to rest (26).
+        """
+        qe = self.full_q(q5)
+        qde = np.concatenate([[0.0, 0.0], np.asarray(qd5, float)])
+        Me = self.compiled.mass_matrix(qe, self.p)
+        i = self.compiled.point_index("swing_foot")
+        dPe = self.compiled.point_jacobians(qe, self.p)[2 * i: 2 * i + 2]        # d P_e / d q_e (2 x 7)
+        K = np.block([[Me, -dPe.T], [dPe, np.zeros((2, 2))]])
+        rhs = np.concatenate([Me @ qde, np.zeros(2)])
+        sol = np.linalg.solve(K, rhs)
+        return sol[:7], sol[7:]
+
+    def touchdown(self, q5, qd5, sign: int, model: str = "inelastic", blend: float = 1.0) -> Touchdown:
+        """Swing-foot touchdown at minimal state (q5, qd5) followed by the swap F^{2-3}/F^{4-1}.
+
+        ``model="inelastic"``: the no-slip inelastic impact (27)-(30) as the thesis writes
+        it, the old stance foot free whatever its velocity (``stance_lifts`` and
+        ``participating`` tell whether that is consistent);
+        ``model="physical"``: the same impact with the participation check (Sobotka 2.2.2):
+        if the old stance foot would be driven into the ground it takes part in the impact
+        (both feet end at rest) and is released afterwards; identical to ``"inelastic"``
+        whenever the old foot lifts by itself;
+        ``model="velocity_preserving"``: the coordinate swap alone (rates unchanged),
+        which is what closes the gaits of Appendix A. ``blend`` in [0, 1] applies only
+        that fraction of the inelastic velocity jump, qd+ = qd- + blend (Delta qd- - qd-):
+        a homotopy between the two models used to continue gaits from the thesis's
+        velocity-preserving touchdown to the physical impact (1, the default, is physical).
+        """
+        if not 0.0 <= blend <= 1.0:
+            raise ValueError(f"blend must lie in [0, 1], got {blend!r}")
+        q5 = np.asarray(q5, dtype=float)
+        qd5 = np.asarray(qd5, dtype=float)
+        qe = self.full_q(q5)
+        qde = np.concatenate([[0.0, 0.0], qd5])
+        ist = self.compiled.point_index("stance_foot")
+        if model == "inelastic":
+            # the thesis's impact (27)-(30): the old stance foot is free to leave
+            qd_free, F2 = self.impact_literal(q5, qd5)
+            qd_plus = qde + blend * (qd_free - qde)
+            impulse = blend * F2
+            # the participation check tells whether that is consistent (the old foot lifts)
+            participating = self.impact(np.concatenate([qe, qde]), ["swing_foot"]).participating
+        elif model == "physical":
+            res = self.impact(np.concatenate([qe, qde]), ["swing_foot"])
+            qd_plus = qde + blend * (np.real(res.qd_plus) - qde)
+            impulse = blend * np.real(res.impulse.get("swing_foot", np.zeros(2)))
+            stance_impulse = blend * np.real(res.impulse.get("stance_foot", np.zeros(2)))
+            participating = res.participating if res.consistent else ("inconsistent",)
+        elif model == "velocity_preserving":
+            qd_plus = qde
+            impulse = np.zeros(2)
+            participating = ("swing_foot",)
+        else:
+            raise ValueError(f"model must be 'inelastic', 'physical' or 'velocity_preserving', got {model!r}")
+        if model != "physical":
+            stance_impulse = np.zeros(2)
+        v_old = self.compiled.point_jacobians(qe, self.p)[2 * ist: 2 * ist + 2] @ qd_plus
+        # rates in the minimal coordinates are those of the chain: the base rate is the old stance foot's
+        # velocity, which becomes the swing foot's after the swap; the new stance foot is at rest.
+        q_new, qd_new = self.swap(q5, qd_plus[2:], sign)
+        lifts = bool(v_old[1] >= -1e-12) and tuple(participating) == ("swing_foot",) if model == "physical" \
+            else bool(v_old[1] >= -1e-12)
+        return Touchdown(q5, qd5, qd_plus[2:], q_new, qd_new, impulse, v_old, lifts, tuple(participating), model,
+                         stance_impulse)
+
+    def angular_momentum(self, q7, qd7, about) -> float:
+        """Angular momentum of all links about the fixed point ``about`` (2,)."""
+        q7 = np.asarray(q7, float)
+        qd7 = np.asarray(qd7, float)
+        J = self.compiled.point_jacobians(q7, self.p)
+        P = self.points(q7)
+        H = 0.0
+        for i in range(1, 6):
+            k = self.compiled.point_index(f"com{i}")
+            v = J[2 * k: 2 * k + 2] @ qd7
+            r = P[f"com{i}"] - np.asarray(about)
+            m = self.params[f"m{i}"]
+            w = np.sum(qd7[2: 2 + i])
+            H += m * (r[0] * v[1] - r[1] * v[0]) + self.params[f"I{i}"] * w
+        return float(H)
+
+    # ------------------------------------------------------ 10-state model
+    def stance_matrices(self, x10):
+        """(M, h, B) of the 5-DOF stance model (18) at the 10-state x = (q1..q5, q1'..q5')."""
+        return self.dynamics("stance").reduced(self.full_q(x10[:5]), np.concatenate([[0, 0], x10[5:]]))
+
+    def stance_vector_field(self, t, x, u):
+        """x' of the 10-state model M(q) q'' + C q' + G = B u (18)."""
+        M, h, B = self.stance_matrices(x)
+        qdd = np.linalg.solve(M, B @ u - h)
+        return np.concatenate([x[5:], qdd])
+
+    def stance_force(self, x10, u):
+        """Ground reaction (R_x, R_y) at the stance foot for the 10-state x and torques u."""
+        q7 = self.full_q(x10[:5])
+        qd7 = np.concatenate([[0.0, 0.0], x10[5:]])
+        return self.dynamics("stance").contact_forces(q7, qd7, u)
+
+    def hybrid_system(self, controller=None, model: str = "inelastic", vector_field=None) -> HybridSystem:
+        """The four-phase hybrid model (44) of the gait on the 10-state (q, q'), Hareide chapter 7.
+
+        Modes ``phase1`` .. ``phase4`` share the stance dynamics (18); ``controller(t, x, mode)``
+        gives the torques. Transitions: ``shift12``/``shift34`` when theta' = 0 (F^{1-2},
+        F^{3-4}); ``touchdown23``/``touchdown41`` when the swing foot reaches the ground in
+        phase 2/4 (impact + F^{2-3}/F^{4-1}); an early touchdown in phase 1/3 is the same
+        impact (``early23``/``early41``). Terminal: ``fell`` when a knee or hip reaches the
+        ground, ``unmodelled_contact`` when the stance foot's normal force vanishes (it would
+        lift) or an impact has no consistent contact set. ``vector_field(t, x, u)`` may
+        replace :meth:`stance_vector_field` (e.g. one sharing evaluations with a controller).
+        """
+        if model not in ("inelastic", "physical", "velocity_preserving"):
+            raise ValueError(f"model must be 'inelastic', 'physical' or 'velocity_preserving', got {model!r}")
+        f = self.stance_vector_field if vector_field is None else vector_field
+        modes = [Mode(f"phase{k}", f, k, d) for k, d in
+                 ((1, "lift the front leg (theta rising)"), (2, "place the front leg (theta falling)"),
+                  (3, "lift the hind leg"), (4, "place the hind leg"))]
+
+        def touch(sign, target):
+            def reset(t, x, u):
+                x = np.real(np.asarray(x))
+                td = self.touchdown(x[:5], x[5:], sign, model)
+                info = {"participating": td.participating, "stance_lifts": td.stance_lifts}
+                xn = np.concatenate([td.q_new, td.qd_new])
+                bad = (model == "inelastic" and td.participating != ("swing_foot",)) or \
+                    (model == "physical" and td.participating == ("inconsistent",))
+                imp = {"swing_foot": td.impulse, "stance_foot": td.stance_impulse}
+                if bad:
+                    info["message"] = (f"touchdown at t={np.real(t):.6g}: contact set {td.participating} "
+                                       f"(the old stance foot does not lift)")
+                    return Reset(xn, target, imp, "unmodelled_contact", info)
+                return Reset(xn, target, imp, None, info)
+            return reset
+
+        h_sw = lambda t, x, u: self.swing_height(x[:5])                    # noqa: E731
+        thd = lambda t, x, u: x[5]                                          # noqa: E731
+
+        def lowest(t, x, u):
+            P = self.compiled.points(self.full_q(x[:5]), self.p)
+            return min(P[self.compiled.point_index(k), 1] for k in ("knee1", "hip1", "hip2", "knee2"))
+
+        def normal_force(t, x, u):
+            return self.stance_force(x, u)[1]
+
+        tr = [
+            Transition("shift12", "phase1", thd, -1, target="phase2", description="theta' = 0 (F^1-2)"),
+            Transition("touchdown23", "phase2", h_sw, -1, reset=touch(+1, "phase3"),
+                       description="swing foot lands: impact + F^2-3"),
+            Transition("early23", "phase1", h_sw, -1, reset=touch(+1, "phase3"),
+                       description="swing foot lands while still lifting: impact + F^2-3"),
+            Transition("shift34", "phase3", thd, +1, target="phase4", description="theta' = 0 (F^3-4)"),
+            Transition("touchdown41", "phase4", h_sw, -1, reset=touch(-1, "phase1"),
+                       description="swing foot lands: impact + F^4-1"),
+            Transition("early41", "phase3", h_sw, -1, reset=touch(-1, "phase1"),
+                       description="swing foot lands while still lifting: impact + F^4-1"),
+        ]
+        for k in range(1, 5):
+            tr.append(Transition(f"fall{k}", f"phase{k}", lowest, -1, terminal="fell",
+                                 description="a knee or hip reaches the ground"))
+            tr.append(Transition(f"liftoff{k}", f"phase{k}", normal_force, -1, terminal="unmodelled_contact",
+                                 description="stance foot normal force vanishes (it would lift)"))
+        names = [f"q{i}" for i in range(1, 6)]
+        return HybridSystem(modes, tr, controller, n_inputs=4, state_names=names + [n + "_dot" for n in names],
+                            name="semiquad")
+
+
+def semiquad(**params) -> SemiQuad:
+    """The SemiQuad with Hareide's Table 1 parameters (SI units); motors off unless ``I_m`` > 0."""
+    return SemiQuad(**params)

@@ -1,0 +1,411 @@
+"""Constrained gait optimisation with scipy.optimize: multi-start, warm start, progress, polish.
+
+A :class:`GaitProblem` is a function ``evaluate(x) -> Evaluation`` (objective,
+equality residuals that must vanish, inequality margins that must be >= 0) with
+box bounds. :func:`optimize` runs SLSQP from every start (one function
+evaluation serves objective and constraints; forward-difference Jacobians are
+shared too), keeps the best feasible result, and :func:`polish_equalities`
+drives the equalities to round-off with a Newton solve on chosen variables
+(periodicity to 1e-8 and beyond). Warm starts from a lower order are the
+caller's business (see :func:`leggedhybrid.planning.vhc.elevate`).
+
+Progress: a tqdm bar over starts and one over SLSQP iterations (on stderr).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import minimize, root
+
+from ... import io
+
+__all__ = ["Evaluation", "GaitProblem", "OptimizationResult", "optimize", "polish_equalities", "homotopy", "HomotopyResult",
+           "violation", "boxed_slsqp"]
+
+
+@dataclass
+class Evaluation:
+    """Objective, equalities (== 0) and inequalities (>= 0) at one point, plus anything else."""
+
+    objective: float
+    eq: np.ndarray
+    ineq: np.ndarray
+    info: dict = field(default_factory=dict)
+
+
+class GaitProblem:
+    """``evaluate(x) -> Evaluation`` with bounds; evaluations and Jacobians are cached by x."""
+
+    def __init__(self, evaluate: Callable, lower, upper, names=None, fd_step: float = 1e-7):
+        self._evaluate = evaluate
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        if self.lower.shape != self.upper.shape or np.any(self.lower > self.upper):
+            raise ValueError("lower and upper must have the same shape with lower <= upper")
+        self.names = list(names) if names is not None else [f"x{i}" for i in range(self.lower.size)]
+        self.fd_step = float(fd_step)
+        self._cache: dict = {}
+        self._jac: dict = {}
+        self.nfev = 0
+
+    @property
+    def size(self) -> int:
+        return self.lower.size
+
+    def evaluate(self, x) -> Evaluation:
+        x = np.asarray(x, dtype=float)
+        key = x.tobytes()
+        ev = self._cache.get(key)
+        if ev is None:
+            ev = self._evaluate(x)
+            ev = Evaluation(float(ev.objective), np.atleast_1d(np.asarray(ev.eq, float)),
+                            np.atleast_1d(np.asarray(ev.ineq, float)), ev.info)
+            self.nfev += 1
+            if len(self._cache) > 4096:
+                self._cache.clear()
+            self._cache[key] = ev
+        return ev
+
+    def jacobians(self, x):
+        """Forward-difference (d objective, d eq, d ineq) at x, one evaluation per variable."""
+        x = np.asarray(x, dtype=float)
+        key = x.tobytes()
+        if key in self._jac:
+            return self._jac[key]
+        e0 = self.evaluate(x)
+        n = x.size
+        go = np.zeros(n)
+        ge = np.zeros((e0.eq.size, n))
+        gi = np.zeros((e0.ineq.size, n))
+        for j in range(n):
+            h = self.fd_step * max(1.0, abs(x[j]))
+            # step inward at an upper bound
+            if x[j] + h > self.upper[j]:
+                h = -h
+            xp = x.copy()
+            xp[j] += h
+            ej = self.evaluate(xp)
+            go[j] = (ej.objective - e0.objective) / h
+            ge[:, j] = (ej.eq - e0.eq) / h
+            gi[:, j] = (ej.ineq - e0.ineq) / h
+        if len(self._jac) > 64:
+            self._jac.clear()
+        self._jac[key] = (go, ge, gi)
+        return go, ge, gi
+
+    def feasibility(self, x, eq_tol=1e-6, ineq_tol=-1e-9):
+        ev = self.evaluate(x)
+        max_eq = float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0
+        min_ineq = float(np.min(ev.ineq)) if ev.ineq.size else 0.0
+        return max_eq, min_ineq, bool(max_eq <= eq_tol and min_ineq >= ineq_tol and np.isfinite(ev.objective))
+
+
+@io.register
+@dataclass
+class OptimizationResult:
+    """Best point over all starts and a summary of every start."""
+
+    x: np.ndarray
+    objective: float
+    feasible: bool
+    max_eq: float
+    min_ineq: float
+    start_index: int
+    nit: int
+    nfev: int
+    wall_time: float
+    message: str
+    starts: list = field(default_factory=list)    # per start: dict(objective, feasible, max_eq, min_ineq, nit, time)
+
+
+def _bar(total, desc, enabled, position=0, leave=True):
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm(total=total, desc=desc, unit="it", position=position, leave=leave)
+
+
+def _slsqp(problem: GaitProblem, x0, maxiter, ftol, bar, stop_when_feasible=None):
+    obj = lambda x: problem.evaluate(x).objective                      # noqa: E731
+    cons = []
+    e0 = problem.evaluate(x0)
+    if e0.eq.size:
+        cons.append({"type": "eq", "fun": lambda x: problem.evaluate(x).eq,
+                     "jac": lambda x: problem.jacobians(x)[1]})
+    if e0.ineq.size:
+        cons.append({"type": "ineq", "fun": lambda x: problem.evaluate(x).ineq,
+                     "jac": lambda x: problem.jacobians(x)[2]})
+    it = [0]
+
+    last = [np.asarray(x0, dtype=float)]
+
+    def callback(xk):
+        it[0] += 1
+        last[0] = np.array(xk, dtype=float)
+        if bar is not None or stop_when_feasible is not None:
+            ev = problem.evaluate(xk)
+            me = float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0
+            mi = float(np.min(ev.ineq)) if ev.ineq.size else 0.0
+            if bar is not None:
+                bar.set_postfix_str(f"J={ev.objective:.5g} |eq|={me:.1e} min_ineq={mi:.1e}")
+                bar.update()
+            if stop_when_feasible is not None and me <= stop_when_feasible[0] and mi >= stop_when_feasible[1]:
+                raise StopIteration
+
+    bounds = list(zip(problem.lower, problem.upper))
+    res = minimize(obj, x0, jac=lambda x: problem.jacobians(x)[0], bounds=bounds, constraints=cons,
+                   method="SLSQP", options={"maxiter": maxiter, "ftol": ftol}, callback=callback)
+    if stop_when_feasible is not None:
+        # a feasible iterate ends the corrector; keep it whatever SLSQP reports
+        me, mi, _ = problem.feasibility(last[0])
+        mr, ir, _ = problem.feasibility(res.x)
+        if me <= stop_when_feasible[0] and mi >= stop_when_feasible[1] and not (
+                mr <= stop_when_feasible[0] and ir >= stop_when_feasible[1]):
+            res.x = last[0]
+    return res, it[0]
+
+
+def optimize(problem: GaitProblem, starts, *, maxiter: int = 300, ftol: float = 1e-10, progress: bool = True,
+             desc: str = "gait", polish: Callable | None = None, eq_tol: float = 1e-6) -> OptimizationResult:
+    """SLSQP from every start; the best feasible result (else the least infeasible one).
+
+    ``polish(x) -> x`` (e.g. :func:`polish_equalities`) is applied to each start's
+    result before it is judged.
+    """
+    starts = [np.clip(np.asarray(s, dtype=float), problem.lower, problem.upper) for s in starts]
+    if not starts:
+        raise ValueError("starts must hold at least one start point")
+    for s in starts:
+        if s.shape != problem.lower.shape:
+            raise ValueError(f"every start must have {problem.size} entries, got {s.shape}")
+    t0 = time.perf_counter()
+    outer = _bar(len(starts), f"{desc} starts", progress and len(starts) > 1, 0)
+    summary = []
+    best = None
+    total_it = 0
+    for k, x0 in enumerate(starts):
+        ts = time.perf_counter()
+        inner = _bar(maxiter, f"{desc} start {k + 1}/{len(starts)}", progress, 1 if outer else 0, leave=False)
+        try:
+            res, nit = _slsqp(problem, x0, maxiter, ftol, inner)
+            x = np.clip(res.x, problem.lower, problem.upper)
+            message = str(res.message)
+        except (ValueError, np.linalg.LinAlgError) as exc:   # a start the evaluator rejects
+            x, nit, message = x0, 0, f"failed: {exc}"
+        finally:
+            if inner is not None:
+                inner.close()
+        if polish is not None:
+            try:
+                x = polish(x)
+            except (ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+                message += f"; polish failed: {exc}"
+        total_it += nit
+        max_eq, min_ineq, feas = problem.feasibility(x, eq_tol)
+        J = problem.evaluate(x).objective
+        summary.append({"objective": J, "feasible": feas, "max_eq": max_eq, "min_ineq": min_ineq, "nit": nit,
+                        "time": time.perf_counter() - ts, "message": message})
+        score = (0 if feas else 1, J if feas else max_eq + max(0.0, -min_ineq))
+        if best is None or score < best[0]:
+            best = (score, k, x, message)
+        if outer is not None:
+            outer.set_postfix_str(f"best J={summary[best[1]]['objective']:.5g} feasible={summary[best[1]]['feasible']}")
+            outer.update()
+    if outer is not None:
+        outer.close()
+    _, k, x, message = best
+    s = summary[k]
+    return OptimizationResult(x, s["objective"], s["feasible"], s["max_eq"], s["min_ineq"], k, total_it,
+                              problem.nfev, time.perf_counter() - t0, message, summary)
+
+
+def polish_equalities(problem: GaitProblem, x, indices, tol: float = 1e-13, maxiter: int = 50):
+    """Solve eq(x) = 0 for the variables ``indices`` (as many as equalities), the others fixed.
+
+    Newton-type root finding (scipy ``root``, method ``hybr``) from x; returns the
+    polished x (unchanged if it does not converge to ``tol``... raising ``RuntimeError``).
+    """
+    x = np.asarray(x, dtype=float).copy()
+    idx = list(indices)
+    ne = problem.evaluate(x).eq.size
+    if len(idx) != ne:
+        raise ValueError(f"indices must name {ne} variables (one per equality), got {len(idx)}")
+
+    def f(z):
+        y = x.copy()
+        y[idx] = z
+        return problem.evaluate(y).eq
+
+    sol = root(f, x[idx], method="hybr", options={"xtol": 1e-14, "maxfev": maxiter * (len(idx) + 1)})
+    y = x.copy()
+    y[idx] = sol.x
+    if not np.all(np.isfinite(sol.x)) or np.max(np.abs(f(sol.x))) > max(tol, 1e-9):
+        raise RuntimeError(f"equality polish did not converge: max |eq| = {np.max(np.abs(f(sol.x))):.2e}")
+    return y
+
+
+@io.register
+@dataclass
+class HomotopyResult:
+    """Points x(lambda) along a homotopy path; ``reached`` tells whether lambda1 was reached."""
+
+    lambdas: list
+    points: list
+    reached: bool
+    wall_time: float
+    log: list = field(default_factory=list)
+
+
+def homotopy(make_problem: Callable, x0, lam0: float = 0.0, lam1: float = 1.0, *, step: float = 0.1,
+             min_step: float = 0.005, max_step: float = 0.25, maxiter: int = 100, eq_tol: float = 1e-7,
+             ineq_tol: float = -1e-7, weight: float = 1e-2, progress: bool = True, desc: str = "homotopy"
+             ) -> HomotopyResult:
+    """Follow feasible points from ``make_problem(lam0)`` to ``make_problem(lam1)``.
+
+    At each lambda the corrector is SLSQP on the constraints with the objective
+    ``weight |x - x_prev|^2`` (the nearest feasible point); the step grows by 1.5
+    after a success and halves after a failure (down to ``min_step``). Used to carry a
+    gait from a relaxed model (e.g. the thesis's velocity-preserving touchdown) to the
+    physical one.
+    """
+    t0 = time.perf_counter()
+    x = np.asarray(x0, dtype=float)
+    lam, h = float(lam0), float(step)
+    lams, pts, log = [], [], []
+    first = True
+    direction = 1.0 if lam1 >= lam0 else -1.0
+    bar = _bar(None, desc, progress)
+    while True:
+        if not first:
+            h = min(h, abs(lam1 - lam))               # never aim past the end (halving starts from there)
+        target = lam if first else lam + direction * h
+        base = make_problem(target)
+        xp = x.copy()
+
+        def ev(z, base=base, xp=xp):
+            e = base.evaluate(z)
+            return Evaluation(weight * float(np.sum((z - xp) ** 2)), e.eq, e.ineq, e.info)
+        prob = GaitProblem(ev, base.lower, base.upper, base.names, base.fd_step)
+        try:
+            res, nit = _slsqp(prob, np.clip(xp, base.lower, base.upper), maxiter, 1e-12, None,
+                              stop_when_feasible=(0.1 * eq_tol, 0.1 * ineq_tol))
+            xn = np.clip(res.x, base.lower, base.upper)
+        except (ValueError, np.linalg.LinAlgError):
+            xn, nit = xp, 0
+        max_eq, min_ineq, _ = base.feasibility(xn)
+        ok = max_eq <= eq_tol and min_ineq >= ineq_tol
+        log.append({"lambda": target, "ok": bool(ok), "max_eq": max_eq, "min_ineq": min_ineq, "nit": nit})
+        if bar is not None:
+            bar.set_postfix_str(f"lambda={target:.3f} ok={ok} |eq|={max_eq:.1e} min_ineq={min_ineq:.1e}")
+            bar.update()
+        if ok:
+            x, lam = xn, target
+            lams.append(lam)
+            pts.append(x.copy())
+            if not first:
+                h = min(max_step, 1.5 * h)
+            first = False
+            if abs(lam - lam1) <= 1e-12:
+                lam = lam1
+                break
+        else:
+            if first:
+                break
+            h /= 2
+            if h < min_step:
+                break
+    if bar is not None:
+        bar.close()
+    return HomotopyResult(lams, pts, bool(lams and abs(lams[-1] - lam1) <= 1e-12), time.perf_counter() - t0, log)
+
+
+def violation(problem: GaitProblem, x) -> float:
+    """max(|eq|, -ineq, 0): how far x is from the feasible set (0 when feasible)."""
+    ev = problem.evaluate(x)
+    v = float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0
+    return max(v, float(-np.min(ev.ineq)) if ev.ineq.size else 0.0, 0.0)
+
+
+def boxed_slsqp(problem: GaitProblem, x0, *, feasibility_only: bool = False, radius: float = 0.05,
+                min_radius: float = 1e-5, max_radius: float = 0.5, inner: int = 10, outer: int = 60,
+                tol: float = 1e-8, polish: Callable | None = None, target: float = 0.02, progress: bool = False,
+                desc: str = "gait", log: list | None = None):
+    """SLSQP in a moving box (a trust region): robust on gait problems whose evaluations change
+    character (a phase that stops stopping) a little way off the current point.
+
+    Each outer step runs at most ``inner`` SLSQP iterations on the box |x - x_k| <= radius
+    (within the bounds) and accepts the result if it improves: while x_k is infeasible, a
+    phase-1 problem (minimise t with ineq + t >= 0, t >= -``target``) and acceptance when the
+    :func:`violation` decreases; once feasible (to ``tol`` after ``polish``), the objective
+    (scaled by its value at the first feasible point) subject to the constraints, accepted when
+    the result stays feasible and the objective decreases. The radius grows by 1.5 after an
+    accepted step and halves otherwise. Returns ``(x, feasible)``.
+    """
+    x = np.clip(np.asarray(x0, dtype=float), problem.lower, problem.upper)
+
+    def clean(z):
+        z = np.clip(z, problem.lower, problem.upper)
+        if polish is not None:
+            try:
+                z = polish(z)
+            except (RuntimeError, ValueError, np.linalg.LinAlgError):
+                pass
+        return z
+    x = clean(x)
+    v = violation(problem, x)
+    J = problem.evaluate(x).objective
+    scale = None
+    bar = _bar(outer, desc, progress)
+    r = float(radius)
+    for k in range(outer):
+        feasible = v <= tol
+        if feasible and feasibility_only:
+            break
+        if feasible and scale is None:
+            scale = max(abs(J), 1e-6)
+        lo = np.maximum(problem.lower, x - r)
+        hi = np.minimum(problem.upper, x + r)
+        try:
+            if feasible:
+                sub = GaitProblem(lambda z: (lambda e: Evaluation(e.objective / scale, e.eq, e.ineq, e.info))(
+                    problem.evaluate(z)), lo, hi, problem.names, problem.fd_step)
+                res, _ = _slsqp(sub, x, inner, 1e-12, None)
+                xn = res.x
+            else:
+                t0 = max(0.0, v) + 1e-3
+                sub = GaitProblem(lambda z: (lambda e: Evaluation(z[-1], e.eq, e.ineq + z[-1], e.info))(
+                    problem.evaluate(z[:-1])), np.append(lo, -target), np.append(hi, max(1.0, 2 * t0)),
+                    list(problem.names) + ["t"], problem.fd_step)
+                res, _ = _slsqp(sub, np.append(x, t0), inner, 1e-12, None)
+                xn = res.x[:-1]
+        except (ValueError, np.linalg.LinAlgError):
+            xn = x
+        xn = clean(xn)
+        vn = violation(problem, xn)
+        Jn = problem.evaluate(xn).objective
+        if feasible:
+            ok = vn <= tol and Jn < J - 1e-12 * max(1.0, abs(J))
+        else:
+            ok = vn < v
+        gain = (J - Jn) if feasible else (v - vn)
+        if ok:
+            x, v, J = xn, vn, Jn
+            r = min(max_radius, 1.5 * r)
+        else:
+            r /= 2
+        if log is not None:
+            log.append({"step": k, "accepted": bool(ok), "radius": r, "violation": v, "objective": J})
+        if bar is not None:
+            bar.set_postfix_str(f"J={J:.5g} viol={v:.1e} r={r:.1e}")
+            bar.update()
+        if r < min_radius or (ok and feasible and gain < 1e-7 * max(1.0, abs(J))):
+            break
+    if bar is not None:
+        bar.close()
+    return x, bool(v <= tol)
