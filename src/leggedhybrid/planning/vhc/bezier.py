@@ -16,6 +16,7 @@ derivatives ``shape.d(theta)`` and ``shape.dd(theta)``. Three kinds:
 """
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from math import comb
 from typing import Callable
@@ -27,22 +28,25 @@ from ... import io
 __all__ = ["Shape", "Bezier", "PolynomialShape", "FunctionShape", "bernstein", "elevate", "bezier_from_ends"]
 
 
-class Shape:
-    """Base of shape functions; subclasses define ``value``, ``d``, ``dd`` and ``k``."""
+class Shape(ABC):
+    """Base of shape functions q = Phi(theta); subclasses define ``value``, ``d``, ``dd`` and ``k``."""
 
     k: int
 
     def __call__(self, theta):
         return self.value(theta)
 
-    def value(self, theta):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def value(self, theta):
+        """Phi(theta), shape (k,) or (k, n)."""
 
-    def d(self, theta):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def d(self, theta):
+        """Phi'(theta)."""
 
-    def dd(self, theta):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def dd(self, theta):
+        """Phi''(theta)."""
 
 
 def bernstein(n: int, s, derivative: int = 0):
