@@ -28,18 +28,7 @@ import time
 from pathlib import Path
 
 from leggedhybrid import io
-from leggedhybrid.studies.semiquad import design_library, gait_table
-
-
-def table_markdown(gaits) -> str:
-    lines = ["| gait | T_tot [s] | speed [m/s] | cost of transport | Froude | peak torque [N m] | landing speeds [m/s] "
-             "| residual | wall time [s] |", "|---|---|---|---|---|---|---|---|---|"]
-    for r in gait_table(gaits):
-        land = ", ".join(f"{v:.2f}" for v in r["landing_speeds"])
-        lines.append(f"| {r['name']} | {r['T_tot']:.4f} | {r['speed']:.4f} | {r['cost_of_transport']:.3f} | "
-                     f"{r['froude']:.4f} | {r['peak_torque']:.2f} | {land} | {r['periodicity_residual']:.0e} | "
-                     f"{(r['wall_time_s'] or 0):.0f} |")
-    return "\n".join(lines) + "\n"
+from leggedhybrid.studies.semiquad import design_library, gait_table_markdown
 
 
 def main(argv=None) -> int:
@@ -72,7 +61,7 @@ def main(argv=None) -> int:
     ok = [g for g in gaits if g.info.get("feasible")]
     log(f"{len(ok)} feasible gaits of {len(gaits)} in {time.perf_counter() - t0:.0f} s")
     path = io.save(ok, out / "semiquad_gaits.json")
-    (out / "gaits.md").write_text(table_markdown(ok))
+    (out / "gaits.md").write_text(gait_table_markdown(ok))
     log(f"wrote {path} and {out / 'gaits.md'}")
     if args.install:
         dest = Path(__file__).resolve().parents[1] / "src" / "leggedhybrid" / "data" / "semiquad_gaits.json"

@@ -1,7 +1,7 @@
 """The shipped physical SemiQuad gaits: table, phase portraits (cf. Hareide Figs. 6-8), torques and a GIF.
 
 Loads ``data/semiquad_gaits.json`` (designed by ``examples/semiquad_design_all.py``),
-re-solves every gait's hybrid zero dynamics with the inelastic impact, prints the table
+re-solves every gait's hybrid zero dynamics with the physical impact (inelastic, with the participation check), prints the table
 (T_tot, speed, cost of transport, Froude number, peak torque, periodicity residual) and writes
 
     gaits.md              the table as Markdown
@@ -22,19 +22,8 @@ import numpy as np
 
 from leggedhybrid import viz
 from leggedhybrid.models.semiquad import TORQUE_LIMIT
-from leggedhybrid.studies.semiquad import (_robot, gait_by_name, gait_table, load_gaits, nominal,
+from leggedhybrid.studies.semiquad import (_robot, gait_by_name, gait_table_markdown, load_gaits, nominal,
                                            plot_phase_portrait, simulate_gait, world_trajectory)
-
-
-def markdown(rows) -> str:
-    lines = ["| gait | T_tot [s] | speed [m/s] | step [m] | cost of transport | Froude | energy [J] | peak torque [N m] "
-             "| periodicity residual | design time [s] |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        wt = r.get("wall_time_s")
-        lines.append(f"| {r['name']} | {r['T_tot']:.4f} | {r['speed']:.5f} | {r['step_length']:.4f} | "
-                     f"{r['cost_of_transport']:.4f} | {r['froude']:.5f} | {r['energy']:.3f} | {r['peak_torque']:.2f} | "
-                     f"{r['periodicity_residual']:.1e} | {'--' if wt is None else f'{wt:.0f}'} |")
-    return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:
@@ -46,7 +35,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     gaits = load_gaits()
-    md = markdown(gait_table(gaits))
+    md = gait_table_markdown(gaits)
     print(md)
     (out / "gaits.md").write_text(md)
 

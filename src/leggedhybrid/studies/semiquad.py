@@ -38,7 +38,7 @@ __all__ = ["STEP_POSTURES", "THESIS_STEP_NAMES", "THETA_BOUNDS", "mirror", "load
            "gait_phases", "run_gait", "gait_from_solution", "appendix_a_study", "AppendixARow",
            "GaitDesign", "design_gait", "DesignResult", "load_gaits", "shipped_gaits_path", "clear_caches",
            "nominal", "simulate_gait", "GaitSimulation", "initial_state", "feedforward_controller", "vhc_controller",
-           "gait_by_name", "gait_table", "design_from_library", "world_trajectory", "simulation_figures",
+           "gait_by_name", "gait_table", "gait_table_markdown", "design_from_library", "world_trajectory", "simulation_figures",
            "nominal_samples", "plot_phase_portrait", "table_values", "post_impact_slope", "lift_directions",
            "feasible_point", "step_continuation", "design_library", "rocking_start", "SEED_2_SHORT"]
 
@@ -1120,6 +1120,20 @@ def gait_table(gaits) -> list:
         d["landing_speeds"] = _jsonable(g.landing_speeds)
         rows.append(d)
     return rows
+
+
+def gait_table_markdown(gaits) -> str:
+    """:func:`gait_table` as a Markdown table (T_tot, speed, step, cost of transport, Froude, peak torque,
+    landing speeds, periodicity residual, design wall time), as in docs/semiquad_appendix_a.md."""
+    lines = ["| gait | T_tot [s] | speed [m/s] | step [m] | cost of transport | Froude | peak torque [N m] "
+             "| landing speeds [m/s] | periodicity residual | design time [s] |", "|---" * 10 + "|"]
+    for r in gait_table(gaits):
+        land = ", ".join(f"{v:.2f}" for v in r["landing_speeds"])
+        wt = r["wall_time_s"]
+        lines.append(f"| {r['name']} | {r['T_tot']:.4f} | {r['speed']:.5f} | {r['step_length']:.4f} | "
+                     f"{r['cost_of_transport']:.4f} | {r['froude']:.5f} | {r['peak_torque']:.2f} | {land} | "
+                     f"{r['periodicity_residual']:.1e} | {'--' if wt is None else f'{wt:.0f}'} |")
+    return "\n".join(lines) + "\n"
 
 
 def design_from_library(order: int, step_length: str, objective: str, *, maxiter: int = 50, progress: bool = True,
