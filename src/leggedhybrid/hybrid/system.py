@@ -40,12 +40,17 @@ class Reset:
 
 @dataclass
 class Mode:
-    """A discrete state: name, integer code x_d and vector field f(t, x, u)."""
+    """A discrete state: name, integer code x_d and vector field f(t, x, u).
+
+    ``autonomous``: optionally f(t, x) = f(t, x, 0), a faster path the simulator
+    takes when the system has no controller (generated code without wrappers).
+    """
 
     name: str
     vector_field: Callable
     code: int | None = None
     description: str = ""
+    autonomous: Callable | None = None
 
 
 @dataclass
@@ -150,7 +155,10 @@ class HybridSystem:
 
     def closed_loop(self, mode: str) -> Callable:
         """f(t, x) = f_mode(t, x, k(t, x, mode))."""
-        f = self.mode(mode).vector_field
+        m = self.mode(mode)
+        if self.controller is None and m.autonomous is not None:
+            return m.autonomous
+        f = m.vector_field
 
         def rhs(t, x):
             return f(t, x, self.input(t, x, mode))

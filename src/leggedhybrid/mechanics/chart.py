@@ -39,22 +39,8 @@ class Chart:
         self.compiled, self.p = cm, dyn.p
         n = cm.n
         rows = list(dyn.rows)
-        direct = [cm.model.fixed_coordinate(pt, ax) if dyn.frame is None else None for pt, ax in rows]
-        if rows and all(j is not None for j in direct) and len(set(direct)) == len(direct):
-            dep = list(direct)
-            self.direct = True
-        else:
-            self.direct = not rows
-            dep = []
-            if rows:
-                J = np.real(dyn.constraint_jacobian(np.random.default_rng(seed).uniform(-1.2, 1.2, n)))
-                for j in range(n):
-                    if np.linalg.matrix_rank(J[:, dep + [j]], tol=1e-9) == len(dep) + 1:
-                        dep.append(j)
-                    if len(dep) == len(rows):
-                        break
-                if len(dep) != len(rows):
-                    raise ValueError(f"mode {dyn.name!r}: its constraint rows {dyn.row_labels} are dependent")
+        dep = list(dyn.dependent)
+        self.direct = dyn.direct
         self.rows = rows
         self.dependent = tuple(dep)                       # in row order for direct charts
         self.free = tuple(j for j in range(n) if j not in dep)

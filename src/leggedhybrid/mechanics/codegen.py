@@ -83,13 +83,31 @@ def _safe_names(symbols) -> dict:
     return names
 
 
+def _needed(steps, outputs):
+    """The steps ``(base, program)`` that the outputs depend on, in order (dead code dropped)."""
+    base, program = steps
+    ordered = list(base) + list(program)
+    want = set().union(*[sp.sympify(e).free_symbols for e in outputs]) if outputs else set()
+    keep = set()
+    for sym, expr in reversed(ordered):
+        if sym in want:
+            keep.add(sym)
+            want |= expr.free_symbols
+    return [s for s in base if s[0] in keep], [s for s in program if s[0] in keep]
+
+
 def generate_source(functions: dict, arg_groups: dict) -> str:
     """Python source for a set of functions.
 
     ``functions`` maps a function name to ``(groups, outputs)``: ``groups`` is a
     tuple of argument-group names (keys of ``arg_groups``, each a list of sympy
     symbols) and ``outputs`` a sympy Matrix or a tuple of them. The generated
-    public function takes one numpy vector per group.
+    public function takes one numpy vector per group. A third item
+    ``(base, program)`` makes the function a program: lists of ``(symbol, expr)``
+    assignments, the model-level ``base`` ones cse'd together, the ``program``
+    ones (arithmetic on earlier symbols, e.g. a factorisation) emitted in order;
+    the outputs are then expressions of those symbols. Steps the outputs do not
+    need are left out.
     """
     all_syms = [s for g in arg_groups.values() for s in g]
     names = _safe_names(all_syms)
@@ -102,16 +120,28 @@ def generate_source(functions: dict, arg_groups: dict) -> str:
              "    flat = np.broadcast_arrays(*items)",
              "    return np.stack(flat)", "",
              f"def _make({', '.join(_FUNCS)}, pi, mat, vec):"]
-    for fname, (groups, outputs) in functions.items():
+    for fname, spec in functions.items():
+        groups, outputs = spec[0], spec[1]
         single = isinstance(outputs, sp.MatrixBase)
         outs = [outputs] if single else list(outputs)
         outs = [sp.Matrix(o) for o in outs]
         flat = [e for o in outs for e in o]
-        repl, reduced = sp.cse(flat, symbols=sp.numbered_symbols("_x"), order="none")
         params = [names[s] for g in groups for s in arg_groups[g]]
         lines.append(f"    def {fname}({', '.join(params)}):")
-        for sym, expr in repl:
-            lines.append(f"        {sym.name} = {printer.doprint(expr)}")
+        if len(spec) > 2:          # a program: cse'd model-level steps, then straight-line arithmetic
+            base, program = _needed(spec[2], flat)
+            repl, values = sp.cse([e for _, e in base], symbols=sp.numbered_symbols("_x"), order="none")
+            for sym, expr in repl:
+                lines.append(f"        {sym.name} = {printer.doprint(expr)}")
+            for (sym, _), expr in zip(base, values):
+                lines.append(f"        {sym.name} = {printer.doprint(expr)}")
+            for sym, expr in program:
+                lines.append(f"        {sym.name} = {printer.doprint(expr)}")
+            reduced = flat
+        else:
+            repl, reduced = sp.cse(flat, symbols=sp.numbered_symbols("_x"), order="none")
+            for sym, expr in repl:
+                lines.append(f"        {sym.name} = {printer.doprint(expr)}")
         pieces, k = [], 0
         for o in outs:
             r, c = o.shape
@@ -135,7 +165,8 @@ def generate_source(functions: dict, arg_groups: dict) -> str:
               "_complex = _make(" + ", ".join(f"cmath.{f}" for f in _FUNCS) + ", math.pi, _sarray, np.array)",
               "_batch = _make(" + ", ".join(f"np.{'arc' + f[1:] if f in ('asin', 'acos', 'atan') else f}"
                                             for f in _FUNCS) + ", np.pi, _barray, _bvec)", ""]
-    for fname, (groups, _) in functions.items():
+    for fname, spec in functions.items():
+        groups = spec[0]
         args = ", ".join(groups)
         is_1d = " and ".join(g + ".ndim == 1" for g in groups)
         is_complex = " or ".join(g + ".dtype.kind == 'c'" for g in groups)

@@ -26,11 +26,20 @@ from .model import MechanicalModel
 __all__ = ["CompiledModel", "compile_model"]
 
 DERIVATION_TOLERANCE = 1e-10
+_EOM: dict = {}
+
+
+def symbolic_eom(model: MechanicalModel):
+    """The Christoffel-form equations of motion of ``model``, derived once per process."""
+    key = model.fingerprint()
+    if key not in _EOM:
+        _EOM[key] = derive_christoffel(model)
+    return _EOM[key]
 
 
 def _symbolic_functions(model: MechanicalModel) -> dict:
     """The sympy expressions of every generated function."""
-    christoffel = derive_christoffel(model)
+    christoffel = symbolic_eom(model)
     direct = derive_direct(model)
     worst = compare(model, christoffel, direct)
     if worst > DERIVATION_TOLERANCE:
@@ -99,6 +108,28 @@ class CompiledModel:
                      "point_bias", "dynamics", "bodies", "wrench"):
             setattr(self, "_" + name, namespace[name])
         self.map_names = list(model.maps)
+        self._mode_code: dict = {}
+
+    def mode_code(self, rows, dependent, framed: bool = False) -> dict:
+        """Generated chart dynamics of a contact mode (:mod:`~leggedhybrid.mechanics.modecode`):
+        ``{"affine": f(q, qd[, frame], p), "rhs": f(q, qd, u[, frame], p)}``, from the cache when possible."""
+        from . import modecode
+        key = (tuple(rows), tuple(int(j) for j in dependent), bool(framed))
+        if key not in self._mode_code:
+            model = self.model
+            frame = sp.symbols("frame_0:4") if framed else None
+            tag = "".join(f"{pt}{ax}" for pt, ax in key[0]) + "_" + "_".join(map(str, key[1]))
+
+            def build() -> str:
+                funcs, extra = modecode.mode_functions(model, symbolic_eom(model), key[0], key[1], frame)
+                groups = {"q": model.coordinates, "qd": model.velocities, "p": model.parameter_symbols, **extra}
+                return codegen.generate_source(funcs, groups)
+
+            ns, _ = codegen.load_or_build(f"{model.name}-mode-{len(key[1])}",
+                                          f"{model.fingerprint()}|{tag}|{framed}|{modecode.MODECODE_VERSION}", build)
+            self._mode_code[key] = {"affine": ns["affine"], "rhs": ns["rhs"],
+                                    "rhs_real": ns["_real"]["rhs"], "rhs_complex": ns["_complex"]["rhs"]}
+        return self._mode_code[key]
 
     # Each method takes the parameter vector p explicitly: one compiled model
     # serves every parameter set (sweeps do not regenerate code).

@@ -14,7 +14,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 
-__all__ = ["ContactMode", "ModeDynamics", "AffineDynamics", "derive_rows"]
+__all__ = ["ContactMode", "ModeDynamics", "AffineDynamics", "derive_rows", "chart_coordinates"]
 
 AXES = {"x": 0, "y": 1, 0: 0, 1: 1}
 
@@ -88,6 +88,35 @@ def derive_rows(compiled: CompiledModel, p, points, frame=None, samples: int = 3
     return tuple((k, ax) for k in points for ax in (0, 1) if (k, ax) in keep)
 
 
+def chart_coordinates(compiled: CompiledModel, p, rows, frame=None, seed: int = 11) -> tuple[tuple, bool]:
+    """The dependent coordinates of a mode's chart and whether the chart is direct.
+
+    Direct: every row *is* a coordinate (a pinned foot at (xi, eta)) on level ground.
+    Otherwise the dependent coordinates are picked in declaration order (base
+    coordinates first) so that J_D is invertible at a random configuration.
+    """
+    n = compiled.n
+    rows = list(rows)
+    direct = [compiled.model.fixed_coordinate(pt, ax) if frame is None else None for pt, ax in rows]
+    if rows and all(j is not None for j in direct) and len(set(direct)) == len(direct):
+        return tuple(direct), True
+    if not rows:
+        return (), True
+    from .impact import framed_jacobians
+    q = np.random.default_rng(seed).uniform(-1.2, 1.2, n)
+    Jall = np.real(framed_jacobians(compiled, q, p, frame))
+    J = np.array([Jall[2 * compiled.point_index(pt) + ax] for pt, ax in rows])
+    dep = []
+    for j in range(n):
+        if np.linalg.matrix_rank(J[:, dep + [j]], tol=1e-9) == len(dep) + 1:
+            dep.append(j)
+        if len(dep) == len(rows):
+            break
+    if len(dep) != len(rows):
+        raise ValueError(f"contact rows {rows} are dependent")
+    return tuple(dep), False
+
+
 @dataclass
 class AffineDynamics:
     """q'' = a + b u and lambda = lam_a + lam_b u for one contact mode."""
@@ -119,6 +148,7 @@ class ModeDynamics:
     mode: ContactMode
     p: np.ndarray
     frame: np.ndarray | None = None
+    use_code: bool | None = None
     row_index: np.ndarray = field(init=False)
 
     def __post_init__(self):
@@ -134,6 +164,40 @@ class ModeDynamics:
         self._memo = None
         self.B = np.asarray(cm.actuation(self.p), dtype=float).reshape(cm.n, cm.m)
         self.row_labels = [f"{pt}.{'tn'[ax] if self.frame is not None else 'xy'[ax]}" for pt, ax in self.rows]
+        try:
+            self.dependent, self.direct = chart_coordinates(cm, self.p, self.rows, self.frame)
+        except ValueError:
+            raise ValueError(f"mode {self.mode.name!r}: its constraint rows {self.row_labels} are dependent") from None
+        if self.use_code is None:
+            from .. import baseline
+            self.use_code = not baseline.active()
+        self._code = None
+
+    def _generated(self):
+        """The generated chart dynamics (built or read from the cache on first use)."""
+        if self._code is None:
+            cm = self.compiled
+            code = cm.mode_code(self.rows, self.dependent, framed=self.frame is not None)
+            extra = () if self.frame is None else (np.asarray(self.frame, dtype=float).ravel(),)
+            p = np.asarray(self.p, dtype=float)
+            affine, rhs = code["affine"], code["rhs"]
+            n, m, k = cm.n, cm.m, len(self.rows)
+            check = not self.direct and k > 0
+            det_ref = None
+            if check:   # |det J_D| where the chart was chosen: the scale of "near-singular"
+                q = np.random.default_rng(11).uniform(-1.2, 1.2, n)
+                det_ref = abs(float(np.real(affine(q, np.zeros(n), *extra, p)[4][0])))
+            self._code = (affine, rhs, extra, p, n, m, k, det_ref)
+        return self._code
+
+    def _coded_affine(self, q, qd):
+        affine, _, extra, p, n, m, k, det_ref = self._generated()
+        out = affine(q, qd, *extra, p)
+        if det_ref is not None:
+            det = out[4][0]
+            if not abs(det) > 1e-6 * det_ref:     # also catches nan
+                return None
+        return AffineDynamics(out[0], np.reshape(out[1], (n, m)), out[2], np.reshape(out[3], (k, m)))
 
     def row(self, point: str, axis: int = 1) -> int:
         """Index of the force/constraint row ``(point, axis)`` (ValueError if the mode lacks it)."""
@@ -204,6 +268,15 @@ class ModeDynamics:
             key = q.dtype.char.encode() + q.tobytes() + qd.dtype.char.encode() + qd.tobytes()
             if self._memo is not None and self._memo[0] == key:
                 return self._memo[1]
+        out = self._coded_affine(q, qd) if self.use_code and getattr(q, "ndim", 0) == 1 else None
+        if out is not None:
+            if memo:
+                self._memo = (key, out)
+            return out
+        return self._kkt(q, qd, key if memo else None)
+
+    def _kkt(self, q, qd, key=None) -> AffineDynamics:
+        """The KKT solve of (2.13)-(2.15) (the baseline, and the fallback near a chart singularity)."""
         M, h, J, Jd = self.terms(q, qd)
         B = self.B
         n, k, m = self.n, J.shape[0], B.shape[1]
@@ -218,7 +291,7 @@ class ModeDynamics:
         rhs[:n, 1:] = B
         sol = np.linalg.solve(K, rhs)
         out = AffineDynamics(sol[:n, 0], sol[:n, 1:], sol[n:, 0], sol[n:, 1:])
-        if memo:
+        if key is not None:
             self._memo = (key, out)
         return out
 
@@ -231,10 +304,41 @@ class ModeDynamics:
         aff = self.affine(q, qd)
         return aff.lam_a if u is None else aff.forces(u)
 
+    def autonomous_field(self):
+        """f(t, x) = x' at u = 0 straight from the generated code (direct charts), else None.
+
+        The fused right-hand side without wrappers, for :class:`~leggedhybrid.hybrid.Mode`
+        ``autonomous`` (passive systems): one call of straight-line scalar code per evaluation.
+        """
+        if not (self.use_code and self.direct):
+            return None
+        impl = []
+
+        def build():
+            code = self.compiled.mode_code(self.rows, self.dependent, framed=self.frame is not None)
+            real, cplx = code["rhs_real"], code["rhs_complex"]
+            tail = [0.0] * self.compiled.m + ([] if self.frame is None else
+                                              np.asarray(self.frame, dtype=float).ravel().tolist())
+            tail += np.asarray(self.p, dtype=float).tolist()
+
+            def g(t, x):
+                if x.dtype.kind == "c":
+                    return cplx(*x.tolist(), *tail)
+                return real(*x.tolist(), *tail)
+            impl.append(g)
+            return g
+
+        def f(t, x):       # the code is built (or read from the cache) on first use
+            return (impl[0] if impl else build())(t, x)
+        return f
+
     def vector_field(self, x, u=None):
         """x' = (q', q'') of this mode (fixed coordinates stay fixed)."""
         n = self.n
         q, qd = x[:n], x[n:]
+        if self.use_code and self.direct and u is not None and x.ndim == 1:
+            _, rhs, extra, p, *_ = self._generated()      # the fused generated right-hand side
+            return rhs(q, qd, u, *extra, p)
         aff = self.affine(q, qd)
         qdd = aff.a if u is None else aff.a + aff.b @ u
         return np.concatenate([qd, qdd])

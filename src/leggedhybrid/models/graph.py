@@ -181,7 +181,8 @@ def riser_reset(robot, point, k, tol: float = 1e-7):
 
 def derive(robot, controller, options: dict, pushes=()) -> HybridSystem:
     """The :class:`HybridSystem` of ``robot`` (see the module docstring)."""
-    modes = [Mode(m.name, robot.vector_field(m.name), m.code, m.description) for m in robot.contact_modes]
+    modes = [Mode(m.name, robot.vector_field(m.name), m.code, m.description,
+                  autonomous=robot.dynamics(m.name).autonomous_field()) for m in robot.contact_modes]
     trs = []
     for m in robot.contact_modes:
         C = set(m.points)

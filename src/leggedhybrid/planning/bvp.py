@@ -238,5 +238,8 @@ class MultiPhaseBVP:
             return np.vstack([seg.sol(t0 + s * T) for seg, (t0, T) in zip(segs, times)])
 
         res = F(w)
-        return self._result(p, dense, np.linspace(0, 1, 41), res, sol.success and np.max(np.abs(res)) < 1e-8,
+        worst = float(np.max(np.abs(res)))
+        # hybr may stop "not making good progress" at a residual of rounding size: that is converged
+        ok = worst < 1e-8 and (sol.success or worst < 1e-11)
+        return self._result(p, dense, np.linspace(0, 1, 41), res, ok,
                             sol.message, "shooting", niter=int(sol.nfev))
