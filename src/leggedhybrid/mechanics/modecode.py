@@ -132,16 +132,16 @@ def mode_functions(model, eom, rows, dependent, frame_symbols=None, tag: str = "
     hp = [prog.let(eom.h[i], "h") for i in range(n)]
     Bp = sp.Matrix(n, m, lambda i, j: prog.let(model.actuation[i, j], "B"))
     JD = J[:, D]
-    direct = JD == sp.eye(k) and all(sp.simplify(e) == 0 for e in Jd)
+    direct = JD == sp.eye(k) and all(e == 0 for e in Jd)
     if k == 0:
         W, cD, Y, det = sp.zeros(0, nf), sp.zeros(0, 1), sp.zeros(0, 0), None
     elif direct and J[:, F] == sp.zeros(k, nf):
         W, cD, Y, det = sp.zeros(k, nf), sp.zeros(k, 1), sp.eye(k), None
     else:
         JDinv = JD.inv(method="LU")
-        W = sp.Matrix(k, nf, lambda i, j: prog.let(sp.simplify(-(JDinv[i, :] * J[:, F[j]])[0]), "W"))
+        W = sp.Matrix(k, nf, lambda i, j: prog.let(-(JDinv[i, :] * J[:, F[j]])[0], "W"))
         cD = sp.Matrix(k, 1, lambda i, _: prog.let(-(JDinv[i, :] * Jd)[0], "c"))
-        Y = sp.Matrix(k, k, lambda i, j: prog.let(sp.simplify(JDinv[j, i]), "Y"))    # J_D^-T
+        Y = sp.Matrix(k, k, lambda i, j: prog.let(JDinv[j, i], "Y"))    # J_D^-T
         det = prog.let(JD.det(method="berkowitz"), "det")
     base = len(prog.steps)
     # --- arithmetic on them
