@@ -211,7 +211,7 @@ class LimitCycle:
 
 def find_limit_cycle(pmap: PoincareMap, z0, *, settle_steps: int = 200, settle_tol: float = 1e-4,
                      tol: float = 1e-11, max_newton: int = 20, jacobian_method: str = "sensitivity",
-                     raise_on_failure: bool = True) -> LimitCycle:
+                     raise_on_failure: bool = True, jacobian_at_solution: bool = True) -> LimitCycle:
     """Fixed point of ``pmap``: iterate from ``z0`` until it settles, then damped Newton.
 
     Iteration (a passive walker converging to its stable cycle) stops once
@@ -224,6 +224,11 @@ def find_limit_cycle(pmap: PoincareMap, z0, *, settle_steps: int = 200, settle_t
     does not reach ``tol`` a :class:`LimitCycleError` is raised (or, with
     ``raise_on_failure=False``, a cycle with ``converged=False`` and the reason
     is returned); a map that cannot be evaluated raises :class:`PoincareMapError`.
+
+    ``jacobian_at_solution=False`` keeps the DP of the last Newton step instead of
+    computing it again at z* (one run fewer when Newton polishes a good guess, e.g.
+    a collocation solution; the message gives the distance between the two points,
+    which bounds the difference in DP to first order).
     """
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be positive, got {tol!r}")
@@ -284,10 +289,12 @@ def find_limit_cycle(pmap: PoincareMap, z0, *, settle_steps: int = 200, settle_t
             break
         z, residual, ret = trial
         converged = residual < tol
-    if DP_at is None or not np.array_equal(DP_at, z):
-        DP = derivative(z)
+    if DP_at is None or not (np.array_equal(DP_at, z) or not jacobian_at_solution):
+        DP, DP_at = derivative(z), z.copy()
     if converged and not message:
         message = f"converged: residual {residual:.2e} < tol {tol:g} after {it} Newton step(s)"
+        if not np.array_equal(DP_at, z):
+            message += f"; DP from the last Newton step, at |dz| = {np.max(np.abs(DP_at - z)):.1e} from z*"
     elif not message:
         message = f"not converged: residual {residual:.3g} >= tol {tol:g} after {max_newton} Newton steps"
     cycle = LimitCycle(z, ret.x_plus, ret.return_time, DP, stability(DP), residual, it, steps,

@@ -99,17 +99,31 @@ class PFLTracking:
         self.Kd = _gain(Kd, len(idx), "Kd")
         self.modes = None if modes is None else {robot.contact_mode(mm).name for mm in modes}
 
+    #: accepts N states at once (x of shape (2n, N), t of shape (N,)), see :meth:`__call__`
+    vectorized = True
+
     def v(self, t, x):
         """Outer loop (3.3): v = y_d'' + K_D (y_d' - y') + K_P (y_d - y)."""
         n = self.robot.n
         y, yd = x[self.outputs], x[n:][self.outputs]
         r, rd, rdd = self.reference(t)
+        if x.ndim == 2:
+            k = len(self.outputs)
+            r, rd, rdd = (np.reshape(np.broadcast_to(v, (k, x.shape[1])) if np.ndim(v) < 2 and np.size(v) != k
+                                     * x.shape[1] else v, (k, x.shape[1])) for v in (r, rd, rdd))
         return rdd + self.Kd @ (rd - yd) + self.Kp @ (r - y)
 
     def __call__(self, t, x, mode):
         if self.modes is not None and mode not in self.modes:
-            return np.zeros(self.robot.compiled.m, dtype=np.result_type(x, float))
+            return np.zeros((self.robot.compiled.m,) + np.shape(x)[1:], dtype=np.result_type(x, float))
         n = self.robot.n
+        if np.ndim(x) == 2:                      # N states: one generated-code call for all of them
+            aff = self.robot.dynamics(mode).affine_batch(x[:n], x[n:])
+            Sb = aff.b[self.outputs]             # (k, m, N)
+            rhs = self.v(t, x) - aff.a[self.outputs]
+            if Sb.shape[:2] == (1, 1):
+                return rhs / Sb[0, 0]
+            return np.linalg.solve(np.moveaxis(Sb, -1, 0), rhs.T[..., None])[..., 0].T
         aff = self.robot.dynamics(mode).affine(x[:n], x[n:])
         Sb = aff.b[self.outputs]
         rhs = self.v(t, x) - aff.a[self.outputs]

@@ -139,7 +139,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
              sensitivity: bool = False, seed=None, t0_sensitivity: bool = False, zero_tol: float = 1e-9,
              grazing_tol: float = 1e-6, detect_grazing: bool = False,
              chatter_count: int = 5, chatter_time: float = 1e-9,
-             derivative_method: str = "complex") -> HybridTrajectory:
+             derivative_method: str = "complex", sensitivity_error_control: bool = False) -> HybridTrajectory:
     """Integrate ``system`` from ``x0`` in ``mode`` over ``t_span``.
 
     Parameters
@@ -160,6 +160,11 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
         integrate trajectory sensitivities d x(t) / d seed, seeds being the
         columns of ``seed`` (default: identity, i.e. d x / d x0); with
         ``t0_sensitivity`` a last column for the initial time is appended.
+    sensitivity_error_control:
+        let the sensitivities take part in the step-size control (False: the
+        steps are chosen for the state alone, as CVODES does with ``errconS``
+        off, so a run with sensitivities takes the steps of a plain run; the
+        sensitivities are then as accurate as the method at those steps).
     """
     if not isinstance(system, HybridSystem):
         raise TypeError(f"system must be a HybridSystem, got {type(system).__name__}")
@@ -240,11 +245,13 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                     A = jacobian(lambda z: rhs(tt, z), xx, derivative_method)
                     return np.concatenate([rhs(tt, xx), (A @ y[n:].reshape(n, k)).ravel()])
                 y0 = np.concatenate([x, S.ravel()])
+            tol_a = atol if S is None or sensitivity_error_control else np.concatenate(
+                [np.broadcast_to(np.asarray(atol, float), (n,)), np.full(n * k, 1e30)])
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", np.exceptions.ComplexWarning if hasattr(np, "exceptions")
                                       else np.ComplexWarning)
                 sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards + rates, dense_output=True,
-                                rtol=rtol, atol=atol, max_step=max_step)
+                                rtol=rtol, atol=tol_a, max_step=max_step)
             segments.append(Segment(mode, sol.t, sol.y[:n], sol.sol, n))
             if sol.status == -1:
                 status, message = "integration_failed", sol.message

@@ -295,6 +295,20 @@ class ModeDynamics:
             self._memo = (key, out)
         return out
 
+    def affine_batch(self, q, qd) -> AffineDynamics:
+        """:meth:`affine` at N states at once (q, qd of shape (n, N)), from the generated code.
+
+        Returns arrays a (n, N), b (n, m, N), lam_a (k, N), lam_b (k, m, N). Only for
+        charts without singularities to watch (direct charts); others raise ValueError.
+        """
+        if not (self.use_code and self.direct):
+            raise ValueError(f"mode {self.name!r}: batch evaluation needs the generated code of a direct chart")
+        affine, _, extra, p, n, m, k, _ = self._generated()
+        N = q.shape[1]
+        a, b, la, lb = affine(q, qd, *extra, p)[:4]
+        return AffineDynamics(np.reshape(a, (n, N)), np.reshape(b, (n, m, N)), np.reshape(la, (k, N)),
+                              np.reshape(lb, (k, m, N)))
+
     def accelerations(self, q, qd, u=None):
         aff = self.affine(q, qd)
         return aff.a if u is None else aff.qdd(u)
@@ -336,6 +350,10 @@ class ModeDynamics:
         """x' = (q', q'') of this mode (fixed coordinates stay fixed)."""
         n = self.n
         q, qd = x[:n], x[n:]
+        if x.ndim == 2:                                   # N states, columns (direct charts)
+            aff = self.affine_batch(q, qd)
+            qdd = aff.a if u is None else aff.a + np.einsum("imN,mN->iN", aff.b, np.reshape(u, (self.B.shape[1], -1)))
+            return np.concatenate([qd, qdd])
         if self.use_code and self.direct and u is not None and x.ndim == 1:
             _, rhs, extra, p, *_ = self._generated()      # the fused generated right-hand side
             return rhs(q, qd, u, *extra, p)

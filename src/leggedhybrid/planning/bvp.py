@@ -139,6 +139,9 @@ class MultiPhaseBVP:
         for k, ph in enumerate(self.phases):
             t0, T = float(ph.start(p)), float(ph.duration(p))
             o0, o1 = self.offsets[k], self.offsets[k + 1]
+            if getattr(ph.vector_field, "vectorized", False):     # the whole mesh in one call
+                out[o0:o1] = T * np.real(ph.vector_field(t0 + tau * T, Y[o0:o1], p))
+                continue
             for j in range(Y.shape[1]):
                 out[o0:o1, j] = T * np.real(ph.vector_field(t0 + tau[j] * T, Y[o0:o1, j], p))
         return out

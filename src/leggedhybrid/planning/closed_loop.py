@@ -43,7 +43,25 @@ class ReducedClosedLoop:
         x = self.full(z)
         return self.controller(t, x, self.mode)
 
+    @property
+    def vectorized(self) -> bool:
+        """Whether N states can be evaluated in one call (z of shape (k, N), t of shape (N,)):
+        a direct chart with generated code and a controller that says it is vectorized."""
+        return bool(self.chart.direct and self.dyn.use_code and getattr(self.controller, "vectorized", False))
+
     def __call__(self, t, z, p=None):
+        if np.ndim(z) == 2:
+            if not self.vectorized:
+                raise ValueError(f"closed loop of mode {self.mode!r} cannot evaluate a batch of states")
+            k = self.chart.n
+            x = np.concatenate([self.chart.positions(z[:k], self.anchor), self._rates(z[k:])])
+            u = self.controller(np.asarray(t, float), x, self.mode)
+            return self.dyn.vector_field(x, u)[self.index]
         x = self.full(z)
         u = self.controller(t, x, self.mode)
         return self.dyn.vector_field(x, u)[self.index]
+
+    def _rates(self, zd):
+        qd = np.zeros((self.robot.n, zd.shape[1]))
+        qd[self.free] = zd
+        return qd

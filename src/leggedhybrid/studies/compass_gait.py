@@ -246,8 +246,11 @@ class ActuatedCompassGait:
         opts = {"rtol": 1e-12, "atol": 1e-12, "t_max": 4 * self.half_period, **options}
         return PoincareMap(sysm, self.robot.poincare_section(), period=self.half_period, **opts)
 
-    def seed_by_iteration(self, steps: int = 80, tol: float = 1e-9):
-        """Walk from a standard start until the steps repeat (works for stable gaits).
+    def seed_by_iteration(self, steps: int = 80, tol: float = 1e-4):
+        """Walk from a standard start until the steps repeat to ``tol`` (works for stable gaits).
+
+        A seed for the BVP, which converges from there: walking on to 1e-9 would find
+        the orbit a second time (the previous path, kept as the baseline, did).
 
         Returns p = (t0, beta0, alpha_dot0, beta_dot0) or raises PoincareMapError.
         """
@@ -268,12 +271,43 @@ class ActuatedCompassGait:
         Without a guess the BVP is seeded by walking from a standard start until
         the steps repeat (this finds stable gaits; others need continuation).
         """
+        from .. import baseline
         from ..planning.periodic import solve_periodic
         if p0 is None:
-            p0 = self.seed_by_iteration()
+            p0 = self.seed_by_iteration(tol=1e-9 if baseline.active() else 1e-4)
         if guess is None:
             guess = self.guess_from_parameters(p0)
         return solve_periodic(self.problem(), guess, p0, self.inputs, polish=polish, tol=tol)
+
+    def polish(self, motion, method: str = "sensitivity"):
+        """Newton on the Poincaré map (4.15) from a collocation solution: (motion, LimitCycle).
+
+        One orbit computation serves two results: the fixed point to integration accuracy
+        and DP (from the last Newton step, ``method`` "sensitivity" (4.10) or "central"
+        (4.14)). The motion returned has the polished parameters and the simulated step as
+        its phase (``method`` "collocation+newton").
+        """
+        from ..analysis import find_limit_cycle
+        from ..planning.bvp import PhaseSolution
+        from ..planning.periodic import PeriodicMotion
+        p = motion.p
+        pm = self.poincare_map(self.direction(p[1]))
+        z0 = np.array([p[1], p[2], p[3], p[0]])
+        lc = find_limit_cycle(pm, z0, settle_steps=0, tol=1e-11, jacobian_method=method, max_newton=6,
+                              raise_on_failure=False, jacobian_at_solution=False)
+        if not lc.converged:
+            return motion, lc
+        t0 = float(lc.z[3])
+        traj = pm.evaluate(lc.z).trajectory
+        t = np.linspace(t0, t0 + self.half_period, 101)
+        t[-1] = min(t[-1], traj.events[-1].t)
+        x = np.column_stack([self.closed_loop.reduce(traj(tk)) for tk in t])
+        params = dict(zip(PARAM_NAMES, [t0, float(lc.z[0]), float(lc.z[1]), float(lc.z[2])]))
+        polished = PeriodicMotion(dict(motion.inputs), params, [PhaseSolution("stance_ref", t, x,
+                                  list(self.closed_loop.state_names))], np.array([t0, t0 + self.half_period]),
+                                  self.half_period, float(lc.residual), True, lc.message, "collocation+newton",
+                                  motion.problem, {**motion.extra, "collocation_params": motion.params})
+        return polished, lc
 
     def stability(self, motion, method: str = "sensitivity"):
         """Eigenvalues of DP (4.14) at the planned step's fixed point."""
@@ -335,8 +369,8 @@ class CompassGaitPlan:
 MIN_STEP_ANGLE = 1e-3
 
 
-def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity") -> CompassGaitPlan:
-    """Stability and metrics of a planned step."""
+def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity", DP=None) -> CompassGaitPlan:
+    """Stability and metrics of a planned step (``DP``: already known, e.g. from :meth:`ActuatedCompassGait.polish`)."""
     if not motion.success:
         return CompassGaitPlan(gait.A, gait.omega, False, motion.message, motion=motion)
     if abs(motion.params["beta0"] - np.pi) < MIN_STEP_ANGLE:
@@ -345,7 +379,11 @@ def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity")
     from ..analysis import PoincareMapError, Stability
     error = ""
     try:
-        st, _ = gait.stability(motion, method)
+        if DP is not None:
+            from ..analysis import stability
+            st = stability(DP)
+        else:
+            st, _ = gait.stability(motion, method)
     except PoincareMapError as exc:   # a planned step the simulator cannot repeat (falls, double support)
         st = Stability(np.zeros(0, complex), float("nan"), np.zeros(0), False)
         error = f"stability not computed: {exc}"
@@ -356,22 +394,34 @@ def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity")
 
 def plan_gait(A: float, omega: float, *, method: str = "sensitivity", polish: bool = True,
               **params) -> CompassGaitPlan:
-    """Plan the actuated compass gait step for (A, omega) and analyse it (BVP polished by shooting).
+    """Plan the actuated compass gait step for (A, omega) and analyse it.
 
+    Collocation (3.3) finds the step; with ``polish`` Newton on the Poincaré map takes it
+    to integration accuracy and gives DP from the same runs (:meth:`ActuatedCompassGait.polish`).
     The BVP is seeded by walking (stable gaits); if that does not settle, by
     continuation from the reference gait (0.4, 4) along a straight line in (A, omega).
     """
+    from .. import baseline
     from ..analysis import PoincareMapError
     gait = ActuatedCompassGait(A, omega, **params)
+    shooting = polish and baseline.active()       # the previous path: shooting polish, then DP apart
     try:
-        motion, _ = gait.plan(polish=polish)
+        motion, _ = gait.plan(polish=shooting)
     except PoincareMapError:
         motion = None
     if motion is None or not motion.success or abs(motion.params.get("beta0", np.pi) - np.pi) < MIN_STEP_ANGLE:
         reference, _ = ActuatedCompassGait(*REFERENCE_POINT, **params).plan()
         seed = _continue_to(A, omega, reference, *REFERENCE_POINT)
-        motion, _ = gait.plan(guess=seed.phases, p0=seed.p, polish=polish) if seed.success else (seed, None)
-    return analyse_plan(gait, motion, method)
+        motion, _ = gait.plan(guess=seed.phases, p0=seed.p, polish=shooting) if seed.success else (seed, None)
+    DP = None
+    if polish and not shooting and motion.success and abs(motion.params["beta0"] - np.pi) >= MIN_STEP_ANGLE:
+        try:
+            polished, lc = gait.polish(motion, method)
+            if lc.converged:
+                motion, DP = polished, lc.DP
+        except PoincareMapError:
+            pass          # analyse_plan reports that the simulator cannot repeat the step
+    return analyse_plan(gait, motion, method, DP)
 
 
 # ---------------------------------------------------------------------------
