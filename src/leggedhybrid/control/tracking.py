@@ -12,6 +12,7 @@ the internal dynamics f_int of (3.2).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Protocol
 
@@ -37,6 +38,10 @@ class CosineReference:
 
     def __call__(self, t):
         w, A = self.omega, self.amplitude
+        if type(t) is float:                   # the common scalar case, without numpy's per-call overhead
+            arg = w * t + self.phase
+            c, s = math.cos(arg), math.sin(arg)
+            return (np.array([self.offset + A * c]), np.array([-A * w * s]), np.array([-A * w * w * c]))
         c, s = np.cos(w * t + self.phase), np.sin(w * t + self.phase)
         return (np.atleast_1d(self.offset + A * c), np.atleast_1d(-A * w * s), np.atleast_1d(-A * w * w * c))
 
@@ -97,6 +102,9 @@ class PFLTracking:
         self.reference = reference
         self.Kp = _gain(Kp, len(idx), "Kp")
         self.Kd = _gain(Kd, len(idx), "Kd")
+        self._y = np.array(idx)
+        self._yd = robot.n + self._y
+        self._scalar = (float(self.Kp[0, 0]), float(self.Kd[0, 0])) if len(idx) == 1 else None
         self.modes = None if modes is None else {robot.contact_mode(mm).name for mm in modes}
 
     #: accepts N states at once (x of shape (2n, N), t of shape (N,)), see :meth:`__call__`
@@ -104,6 +112,10 @@ class PFLTracking:
 
     def v(self, t, x):
         """Outer loop (3.3): v = y_d'' + K_D (y_d' - y') + K_P (y_d - y)."""
+        if self._scalar is not None and x.ndim == 1:
+            kp, kd = self._scalar
+            r, rd, rdd = self.reference(t)
+            return rdd + kd * (rd - x[self._yd]) + kp * (r - x[self._y])
         n = self.robot.n
         y, yd = x[self.outputs], x[n:][self.outputs]
         r, rd, rdd = self.reference(t)

@@ -49,6 +49,13 @@ class Chart:
         self.state_names = self.names + [c + "_dot" for c in self.names]
         self._tangential = [i for i, (_, ax) in enumerate(rows) if ax == 0]
         self._default_targets = None
+        # rows that do not involve the free coordinates (a flat foot below a leg, (2.36)) hold the
+        # dependent ones at constants: solved once per anchor, with zero rates
+        model = cm.model
+        free_syms = {model.coordinates[j] for j in self.free}
+        self.constant_dependent = bool(rows) and not self.direct and dyn.use_code and all(
+            not (model.points[pt][ax].free_symbols & free_syms) for pt, ax in rows)
+        self._constants: dict = {}
 
     @property
     def mode(self) -> str:
@@ -112,6 +119,8 @@ class Chart:
         """Full q from the free coordinates: the dependent ones solved from the constraints."""
         n = self.compiled.n
         q_free = np.asarray(q_free)
+        if self.constant_dependent and guess is None:
+            return self._constant_positions(q_free, anchor, tol, max_iter)
         if q_free.ndim > 1:                   # a batch (k, N): one column per configuration
             if self.direct:
                 q = np.zeros((n,) + q_free.shape[1:], dtype=np.result_type(q_free, float))
@@ -120,6 +129,11 @@ class Chart:
                     q[list(self.dependent)] = self.targets(anchor).reshape((-1,) + (1,) * (q_free.ndim - 1))
                 return q
             return np.stack([self.positions(c, anchor, guess, tol, max_iter) for c in q_free.T], axis=-1)
+        return self._newton(q_free, anchor, guess, tol, max_iter)
+
+    def _newton(self, q_free, anchor, guess, tol, max_iter):
+        """Dependent coordinates from the constraints by Newton (exact at once where they enter linearly)."""
+        n = self.compiled.n
         q = np.zeros(n, dtype=np.result_type(q_free, float))
         if guess is not None:
             q[:] = np.asarray(guess)
@@ -143,13 +157,24 @@ class Chart:
         raise ValueError(f"chart of mode {self.mode!r}: the constraints cannot be met at q_free={np.real(q_free)} "
                          f"(residual {np.max(np.abs(res)):.2e}); the contact points cannot all reach the ground")
 
+    def _constant_positions(self, q_free, anchor, tol, max_iter):
+        key = None if anchor is None else repr(sorted(anchor.items()) if isinstance(anchor, dict) else float(anchor))
+        if key not in self._constants:
+            q0 = self._newton(np.zeros(len(self.free)), anchor, None, tol, max_iter)   # once, as in general
+            self._constants[key] = np.real(q0[list(self.dependent)])
+        n = self.compiled.n
+        q = np.zeros((n,) + q_free.shape[1:], dtype=np.result_type(q_free, float))
+        q[list(self.free)] = q_free
+        q[list(self.dependent)] = self._constants[key].reshape((-1,) + (1,) * (q_free.ndim - 1))
+        return q
+
     def velocities(self, q, qd_free):
         """Full q' at configuration q from the free rates (J q' = 0)."""
         n = self.compiled.n
         qd_free = np.asarray(qd_free)
         qd = np.zeros(n, dtype=np.result_type(q, qd_free, float))
         qd[list(self.free)] = qd_free
-        if self.rows and not self.direct:
+        if self.rows and not self.direct and not self.constant_dependent:
             J = self.dyn.constraint_jacobian(q)
             dep = list(self.dependent)
             qd[dep] = -np.linalg.solve(J[:, dep], J[:, list(self.free)] @ qd_free)

@@ -298,16 +298,22 @@ class ModeDynamics:
     def affine_batch(self, q, qd) -> AffineDynamics:
         """:meth:`affine` at N states at once (q, qd of shape (n, N)), from the generated code.
 
-        Returns arrays a (n, N), b (n, m, N), lam_a (k, N), lam_b (k, m, N). Only for
-        charts without singularities to watch (direct charts); others raise ValueError.
+        Returns arrays a (n, N), b (n, m, N), lam_a (k, N), lam_b (k, m, N). A state where
+        the chart is near-singular raises ValueError (the scalar path falls back to KKT there).
         """
-        if not (self.use_code and self.direct):
-            raise ValueError(f"mode {self.name!r}: batch evaluation needs the generated code of a direct chart")
-        affine, _, extra, p, n, m, k, _ = self._generated()
+        if not self.use_code:
+            raise ValueError(f"mode {self.name!r}: batch evaluation needs the generated code")
+        affine, _, extra, p, n, m, k, det_ref = self._generated()
         N = q.shape[1]
-        a, b, la, lb = affine(q, qd, *extra, p)[:4]
-        return AffineDynamics(np.reshape(a, (n, N)), np.reshape(b, (n, m, N)), np.reshape(la, (k, N)),
-                              np.reshape(lb, (k, m, N)))
+        out = affine(q, qd, *extra, p)
+        a, b, la, lb = out[:4]
+        if det_ref is not None and not np.all(np.abs(np.broadcast_to(out[4], (1, N))) > 1e-6 * det_ref):
+            raise ValueError(f"mode {self.name!r}: the chart is near-singular at some of the states")
+        def shaped(v, *dims):    # entries that are constants come back without the batch axis
+            v = np.asarray(v)
+            return np.reshape(v, dims + (N,)) if v.size == np.prod(dims) * N else \
+                np.broadcast_to(np.reshape(v, dims + (1,)), dims + (N,))
+        return AffineDynamics(shaped(a, n), shaped(b, n, m), shaped(la, k), shaped(lb, k, m))
 
     def accelerations(self, q, qd, u=None):
         aff = self.affine(q, qd)

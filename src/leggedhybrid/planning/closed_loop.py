@@ -46,8 +46,10 @@ class ReducedClosedLoop:
     @property
     def vectorized(self) -> bool:
         """Whether N states can be evaluated in one call (z of shape (k, N), t of shape (N,)):
-        a direct chart with generated code and a controller that says it is vectorized."""
-        return bool(self.chart.direct and self.dyn.use_code and getattr(self.controller, "vectorized", False))
+        a chart whose dependent coordinates are constants (direct, or a flat foot), generated
+        code and a controller that says it is vectorized."""
+        return bool((self.chart.direct or self.chart.constant_dependent) and self.dyn.use_code
+                    and getattr(self.controller, "vectorized", False))
 
     def __call__(self, t, z, p=None):
         if np.ndim(z) == 2:

@@ -49,6 +49,11 @@ class Shape(ABC):
         """Phi''(theta)."""
 
 
+def _contract(P, B):
+    """sum_i P[:, i] B[i, ...] (a matrix product for scalar or 1-D theta, tensordot otherwise)."""
+    return P @ B if B.ndim <= 2 else np.tensordot(P, B, axes=(1, 0))
+
+
 def bernstein(n: int, s, derivative: int = 0):
     """Bernstein basis b_{i,n}(s), i = 0..n (rows), or its ``derivative``-th derivative in s.
 
@@ -118,13 +123,13 @@ class Bezier(Shape):
         return (np.asarray(theta) - self.theta0) / (self.theta1 - self.theta0)
 
     def value(self, theta):
-        return np.tensordot(self.P, bernstein(self.order, self._s(theta)), axes=(1, 0))
+        return _contract(self.P, bernstein(self.order, self._s(theta)))
 
     def d(self, theta):
-        return np.tensordot(self.P, bernstein(self.order, self._s(theta), 1), axes=(1, 0)) / (self.theta1 - self.theta0)
+        return _contract(self.P, bernstein(self.order, self._s(theta), 1)) / (self.theta1 - self.theta0)
 
     def dd(self, theta):
-        return (np.tensordot(self.P, bernstein(self.order, self._s(theta), 2), axes=(1, 0))
+        return (_contract(self.P, bernstein(self.order, self._s(theta), 2))
                 / (self.theta1 - self.theta0) ** 2)
 
     def derivative_at_start(self, k: int = 1):

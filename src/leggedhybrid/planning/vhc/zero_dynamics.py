@@ -72,7 +72,8 @@ class _Series:
 
     @classmethod
     def fit(cls, a, b, values, Vinv):
-        return cls(a, b, np.tensordot(Vinv, values, axes=(1, 0)))
+        values = np.asarray(values)        # tensordot(Vinv, values, (1, 0)) as one matrix product
+        return cls(a, b, (Vinv @ values.reshape(values.shape[0], -1)).reshape((Vinv.shape[0],) + values.shape[1:]))
 
     def x(self, theta):
         return (2 * np.asarray(theta) - (self.a + self.b)) / (self.b - self.a)
@@ -81,7 +82,8 @@ class _Series:
         """Values; for vector series the components lead: (m,) or (m, N)."""
         x = self.x(theta)
         T = _chebT(np.atleast_1d(x), self.c.shape[0])           # (N, K)
-        v = np.tensordot(self.c, T, axes=(0, 1))                 # (components..., N)
+        c = self.c
+        v = (T @ c.reshape(c.shape[0], -1)).T.reshape(c.shape[1:] + (T.shape[0],))   # (components..., N)
         return v[..., 0] if np.ndim(x) == 0 else v
 
     def integ(self, lbnd_theta):
