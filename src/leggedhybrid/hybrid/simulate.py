@@ -203,6 +203,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
     t, x = t0, x0.copy()
     status, message = "completed", ""
     ignored = 0
+    crossed: dict = {}
     while True:
         rhs = system.closed_loop(mode)
         outgoing = system.outgoing(mode)
@@ -215,7 +216,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             s0 = float(np.real(system.guard_value(tr, t, x)))
             start = s0
             if abs(s0) <= zero_tol:
-                head = _heading(system, tr, rhs, t, x, s0)
+                # right after a crossing passed over (disabled) the guard heads the way it crossed
+                head = crossed.get(tr.name) or _heading(system, tr, rhs, t, x, s0)
                 on_firing_side = (tr.direction == -1 and head < 0) or (tr.direction == 1 and head > 0)
                 if tr.fire_on_entry and on_firing_side and (tr.enabled is None or tr.enabled(t, x)):
                     fire_now = fire_now or tr
@@ -228,6 +230,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 if fire_now is None:
                     fire_now, entry_off_zero = tr, True
             guards.append(_Guard(system, tr, n, t, start))
+        crossed = {}
         rates = [_GuardRate(system, tr, rhs, n) for tr in outgoing if tr.direction != 0] if detect_grazing else []
         rate_of = [i for i, tr in enumerate(outgoing) if tr.direction != 0] if detect_grazing else []
 
@@ -293,6 +296,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 t, x = t_e, x_minus
                 if S is not None:
                     S = phi_minus
+                crossed = {tr_fired.name: float(tr_fired.direction)} if tr_fired.direction else {}
                 continue
 
         # --- the event
