@@ -1,0 +1,174 @@
+"""The engine's fast paths (issue 10) against the paths they replace: same numbers, by construction and by test.
+
+* generated chart dynamics (mechanics.modecode) vs the KKT solve of Sobotka (2.13)-(2.15), every mode of
+  every robot, real and batch paths; the near-singular fallback;
+* the fused autonomous right-hand side vs the mode's vector field;
+* a passive walk, a planned gait and a stability map vs the previous code path (leggedhybrid.baseline);
+* one orbit computation (collocation + Newton on the Poincaré map) vs collocation + shooting.
+"""
+import numpy as np
+import pytest
+import sympy as sp
+
+import leggedhybrid as lh
+from leggedhybrid.baseline import baseline
+from leggedhybrid.mechanics import codegen
+from leggedhybrid.mechanics.modecode import _Program, ldlt_steps
+
+ROBOTS = {
+    "compass_gait": lambda: lh.models.compass_gait(slope=0.05),
+    "compass_gait_slope_terrain": lambda: lh.models.compass_gait().with_terrain(lh.models.Slope(0.05)),
+    "monoped": lh.models.monoped,
+    "semiquad": lh.models.semiquad,
+    "three_link": lh.models.three_link_walker,
+}
+
+
+def _states(robot, mode, rng, count=4):
+    chart = robot.chart(mode)
+    out = []
+    for _ in range(50):
+        try:
+            out.append(chart.to_full(rng.uniform(-0.6, 0.6, 2 * chart.n)))
+        except ValueError:
+            continue
+        if len(out) == count:
+            break
+    return out
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_generated_chart_dynamics_equal_the_kkt_solve_in_every_mode(name, rng):
+    robot = ROBOTS[name]()
+    checked = 0
+    for mode in robot.modes:
+        dyn = robot.dynamics(mode)
+        assert dyn.use_code
+        for x in _states(robot, mode, rng):
+            q, qd = x[:robot.n], x[robot.n:]
+            fast, kkt = dyn._coded_affine(q, qd), dyn._kkt(q, qd)
+            assert fast is not None, f"{name} {mode}: the chart is not singular at a random state"
+            for a, b in ((fast.a, kkt.a), (fast.b, kkt.b), (fast.lam_a, kkt.lam_a), (fast.lam_b, kkt.lam_b)):
+                scale = max(1.0, float(np.max(np.abs(b), initial=0.0)))
+                assert np.max(np.abs(a - b), initial=0.0) <= 1e-12 * scale, (name, mode)
+            checked += 1
+    assert checked >= 2 * len([m for m in robot.modes if robot.dynamics(m).rows])
+
+
+def test_batch_and_complex_paths_equal_the_real_scalar_path(rng):
+    robot = lh.models.compass_gait(slope=0.05)
+    dyn = robot.dynamics("stance_ref")
+    X = np.column_stack(_states(robot, "stance_ref", rng, 5))
+    n = robot.n
+    batch = dyn.affine_batch(X[:n], X[n:])
+    for j in range(X.shape[1]):
+        one = dyn.affine(X[:n, j], X[n:, j])
+        assert np.allclose(batch.a[:, j], one.a, rtol=0, atol=1e-13)
+        assert np.allclose(batch.lam_a[:, j], one.lam_a, rtol=0, atol=1e-12)
+    # complex step through the generated LDL^T: d qdd / d x equals central differences
+    x = X[:, 0]
+    f = robot.dynamics("stance_ref").autonomous_field()
+    h = 1e-30
+    J = np.column_stack([np.imag(f(0.0, x + 1j * h * e)) / h for e in np.eye(2 * n)])
+    Jc = np.column_stack([(f(0.0, x + 1e-6 * e) - f(0.0, x - 1e-6 * e)) / 2e-6 for e in np.eye(2 * n)])
+    assert np.max(np.abs(J - Jc)) < 1e-6
+
+
+def test_fused_autonomous_field_equals_the_vector_field(rng):
+    robot = lh.models.semiquad()
+    dyn = robot.dynamics("stance")
+    f = dyn.autonomous_field()
+    for x in _states(robot, "stance", rng):
+        ref = np.concatenate([x[robot.n:], dyn._kkt(x[:robot.n], x[robot.n:]).a])
+        assert np.max(np.abs(f(0.0, x) - ref)) < 1e-11
+    assert robot.dynamics("double").autonomous_field() is None      # not a direct chart: through affine
+
+
+def test_ldlt_program_solves_a_symmetric_system():
+    rng = np.random.default_rng(3)
+    n = 5
+    A = rng.normal(size=(n, n))
+    A = A @ A.T + n * np.eye(n)
+    R = rng.normal(size=(n, 2))
+    prog = _Program("t")
+    As = sp.Matrix(n, n, lambda i, j: sp.Symbol(f"a{min(i, j)}{max(i, j)}"))
+    rs = [[sp.Symbol(f"r{i}{c}") for i in range(n)] for c in range(2)]
+    sols = ldlt_steps(prog, As, rs)
+    values = {sp.Symbol(f"a{i}{j}"): A[i, j] for i in range(n) for j in range(i, n)}
+    values.update({rs[c][i]: R[i, c] for i in range(n) for c in range(2)})
+    for sym, expr in prog.steps:
+        values[sym] = float(expr.subs(values))
+    X = np.array([[values.get(s, s) if isinstance(s, sp.Symbol) else float(s) for s in col] for col in sols]).T
+    assert np.max(np.abs(A @ X - R)) < 1e-12
+
+
+def test_near_singular_chart_falls_back_to_the_kkt_solve(rng):
+    robot = lh.models.compass_gait(slope=0.05)
+    dyn = robot.dynamics("stance_other")            # not direct: the code returns det J_D
+    assert not dyn.direct
+    x = _states(robot, "stance_other", rng, 1)[0]
+    q, qd = x[:robot.n], x[robot.n:]
+    dyn._generated()
+    code = list(dyn._code)
+    code[-1] = np.inf                               # pretend every det J_D is near zero
+    dyn._code, dyn._memo = tuple(code), None
+    assert dyn._coded_affine(q, qd) is None
+    assert np.array_equal(dyn.affine(q, qd).a, dyn._kkt(q, qd).a)
+
+
+def test_constant_dependent_chart_equals_newton():
+    robot = lh.models.monoped()
+    chart = robot.chart("support")
+    assert chart.constant_dependent
+    for beta in (1.2, 1.6, 2.0):
+        q = chart.positions(np.array([beta]))
+        assert np.allclose(chart._newton(np.array([beta]), None, None, 1e-13, 30), q, rtol=0, atol=1e-14)
+        assert np.max(np.abs(chart._rows(q) - chart.targets())) < 1e-12
+
+
+def test_passive_walk_equals_the_previous_code_path():
+    z = np.array([2.59904342, -1.09286681, 0.71673222])
+    runs = []
+    for old in (False, True):
+        if old:
+            with baseline():
+                robot = lh.models.compass_gait(slope=0.0525)
+        else:
+            robot = lh.models.compass_gait(slope=0.0525)
+        assert robot.dynamics("stance_ref").use_code is not old
+        sysm = robot.hybrid_system()
+        runs.append(lh.simulate(sysm, robot.stance_state(*z), (0, 10), "stance_ref",
+                                stop_after={"touchdown:foot1@stance_other": 3}, rtol=1e-12, atol=1e-13))
+    new, old = runs
+    assert [e.transition for e in new.events] == [e.transition for e in old.events]
+    assert max(abs(a.t - b.t) for a, b in zip(new.events, old.events)) < 1e-11
+    assert np.max(np.abs(new.events[-1].x_plus - old.events[-1].x_plus)) < 1e-10
+
+
+def test_one_orbit_computation_equals_collocation_and_shooting():
+    """Sobotka 4.3.1 at (0.4, 4): max|lambda| = 0.26 from both pipelines, the same fixed point."""
+    from leggedhybrid.studies import plan_gait
+    new = plan_gait(0.4, 4.0)
+    with baseline():
+        old = plan_gait(0.4, 4.0)
+    assert new.motion.method == "collocation+newton" and old.motion.method == "collocation+shooting"
+    assert new.residual < 1e-11
+    for k in new.params:
+        assert new.params[k] == pytest.approx(old.params[k], abs=1e-9)
+    assert new.max_abs_eigenvalue == pytest.approx(old.max_abs_eigenvalue, abs=1e-7)
+    assert round(new.max_abs_eigenvalue, 2) == 0.26
+    assert new.metrics.speed == pytest.approx(old.metrics.speed, rel=1e-6)
+
+
+def test_mode_code_is_cached_on_disk(tmp_path, monkeypatch):
+    monkeypatch.setenv("LEGGEDHYBRID_CACHE", str(tmp_path))
+    robot = lh.models.compass_gait(slope=0.05)
+    dyn = robot.dynamics("stance_ref")
+    dyn.compiled._mode_code.clear()
+    dyn._code = None
+    codegen._MEMO.clear()
+    dyn._generated()
+    files = sorted(p.name for p in tmp_path.glob("compass_gait-mode-*.py"))
+    assert len(files) == 1
+    text = (tmp_path / files[0]).read_text()
+    assert "np.linalg" not in text and "def rhs" in text and "def affine" in text
