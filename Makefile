@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 PYTEST_ARGS ?=
 
-.PHONY: demo test test-slow bench venv clean-cache
+.PHONY: demo test test-slow bench bench-full venv clean-cache
 
 $(STAMP): pyproject.toml
 	@test -n "$(PYTHON)" || { echo "error: Python >= 3.10 is needed (set PYTHON=...)"; exit 1; }
@@ -29,6 +29,9 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run_all.py
+
+bench-full: $(STAMP)
+	$(PY) benchmarks/run_all.py --full
 
 clean-cache: $(STAMP)
 	$(PY) -c "from leggedhybrid.mechanics.codegen import clear_cache; clear_cache()"

@@ -1,10 +1,20 @@
-"""Run every benchmark (``make bench``): each prints ratios against a baseline run in the same process."""
+"""Run every benchmark (``make bench``; ``make bench-full`` for the full grids and the SemiQuad design).
+
+Each prints ratios against a baseline run in the same process.
+"""
+import sys
+
+import bench_engine
 import bench_mechanics
-import bench_poincare
 import bench_peers
+import bench_poincare
 
 if __name__ == "__main__":
+    full = "--full" in sys.argv[1:]
+    bench_engine.main(quick=not full)
+    print()
     bench_mechanics.main()
     print()
     bench_poincare.main()
+    print()
     bench_peers.main()

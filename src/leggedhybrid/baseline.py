@@ -4,7 +4,15 @@ Inside ``with baseline():``
 
 * :class:`~leggedhybrid.mechanics.ModeDynamics` built there solve the KKT
   system (Sobotka (2.13)-(2.15)) at every call instead of evaluating the
-  generated chart dynamics (:mod:`~leggedhybrid.mechanics.modecode`);
+  generated chart dynamics (:mod:`~leggedhybrid.mechanics.modecode`); their
+  modes get no fused autonomous right-hand side, their charts solve the
+  dependent coordinates by Newton at every call, and the planners' closed
+  loops are evaluated node by node;
+* :func:`~leggedhybrid.studies.compass_gait.plan_gait` walks to the orbit at
+  1e-9 before the BVP, polishes by multiple shooting and computes DP apart
+  (three orbit computations instead of one);
+* trajectory sensitivities take part in the step-size control;
+* the zero-dynamics series and Bezier curves contract with ``numpy.tensordot``;
 
 so ``make bench`` can time the previous path against the current one in the
 same process, and the tests can check that both give the same numbers.

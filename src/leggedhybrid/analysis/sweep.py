@@ -23,9 +23,23 @@ def _bar(total, desc, enabled):
     return tqdm(total=total, desc=desc, unit="task")
 
 
+def _in_baseline(task):
+    """Run ``fn(item)`` under :func:`leggedhybrid.baseline.baseline` (in a worker process too)."""
+    from ..baseline import baseline
+    fn, item = task
+    with baseline():
+        return fn(item)
+
+
 def run_tasks(fn, items, *, executor=None, progress: bool = True, desc: str = "sweep") -> list:
-    """``[fn(item) for item in items]``, in order, optionally in parallel, with a progress bar."""
+    """``[fn(item) for item in items]``, in order, optionally in parallel, with a progress bar.
+
+    Inside :func:`leggedhybrid.baseline.baseline` the workers run the baseline code path too.
+    """
+    from ..baseline import active
     items = list(items)
+    if executor is not None and active():
+        fn, items = _in_baseline, [(fn, it) for it in items]
     bar = _bar(len(items), desc, progress)
     try:
         if executor is None:

@@ -139,7 +139,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
              sensitivity: bool = False, seed=None, t0_sensitivity: bool = False, zero_tol: float = 1e-9,
              grazing_tol: float = 1e-6, detect_grazing: bool = False,
              chatter_count: int = 5, chatter_time: float = 1e-9,
-             derivative_method: str = "complex", sensitivity_error_control: bool = False) -> HybridTrajectory:
+             derivative_method: str = "complex", sensitivity_error_control: bool | None = None) -> HybridTrajectory:
     """Integrate ``system`` from ``x0`` in ``mode`` over ``t_span``.
 
     Parameters
@@ -164,7 +164,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
         let the sensitivities take part in the step-size control (False: the
         steps are chosen for the state alone, as CVODES does with ``errconS``
         off, so a run with sensitivities takes the steps of a plain run; the
-        sensitivities are then as accurate as the method at those steps).
+        sensitivities are then as accurate as the method at those steps; None: False,
+        True inside :func:`leggedhybrid.baseline.baseline`).
     """
     if not isinstance(system, HybridSystem):
         raise TypeError(f"system must be a HybridSystem, got {type(system).__name__}")
@@ -248,6 +249,9 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                     A = jacobian(lambda z: rhs(tt, z), xx, derivative_method)
                     return np.concatenate([rhs(tt, xx), (A @ y[n:].reshape(n, k)).ravel()])
                 y0 = np.concatenate([x, S.ravel()])
+            if sensitivity_error_control is None:
+                from .. import baseline
+                sensitivity_error_control = baseline.active()
             tol_a = atol if S is None or sensitivity_error_control else np.concatenate(
                 [np.broadcast_to(np.asarray(atol, float), (n,)), np.full(n * k, 1e30)])
             with warnings.catch_warnings():

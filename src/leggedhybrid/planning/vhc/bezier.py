@@ -23,7 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from ... import io
+from ... import baseline, io
 
 __all__ = ["Shape", "Bezier", "PolynomialShape", "FunctionShape", "bernstein", "elevate", "bezier_from_ends"]
 
@@ -51,7 +51,7 @@ class Shape(ABC):
 
 def _contract(P, B):
     """sum_i P[:, i] B[i, ...] (a matrix product for scalar or 1-D theta, tensordot otherwise)."""
-    return P @ B if B.ndim <= 2 else np.tensordot(P, B, axes=(1, 0))
+    return P @ B if B.ndim <= 2 and not baseline.active() else np.tensordot(P, B, axes=(1, 0))
 
 
 def bernstein(n: int, s, derivative: int = 0):

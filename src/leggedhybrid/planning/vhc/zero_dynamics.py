@@ -28,6 +28,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 from scipy.integrate import quad, solve_ivp
 
+from ... import baseline
 from .reduced import ReducedDynamics
 
 __all__ = ["ZeroDynamicsPhase", "solve_phase", "integral_of_motion_quad", "PhaseFailure"]
@@ -73,6 +74,8 @@ class _Series:
     @classmethod
     def fit(cls, a, b, values, Vinv):
         values = np.asarray(values)        # tensordot(Vinv, values, (1, 0)) as one matrix product
+        if baseline.active():
+            return cls(a, b, np.tensordot(Vinv, values, axes=(1, 0)))
         return cls(a, b, (Vinv @ values.reshape(values.shape[0], -1)).reshape((Vinv.shape[0],) + values.shape[1:]))
 
     def x(self, theta):
@@ -83,7 +86,10 @@ class _Series:
         x = self.x(theta)
         T = _chebT(np.atleast_1d(x), self.c.shape[0])           # (N, K)
         c = self.c
-        v = (T @ c.reshape(c.shape[0], -1)).T.reshape(c.shape[1:] + (T.shape[0],))   # (components..., N)
+        if baseline.active():
+            v = np.tensordot(c, T, axes=(0, 1))
+        else:
+            v = (T @ c.reshape(c.shape[0], -1)).T.reshape(c.shape[1:] + (T.shape[0],))   # (components..., N)
         return v[..., 0] if np.ndim(x) == 0 else v
 
     def integ(self, lbnd_theta):
