@@ -136,7 +136,10 @@ class PFLTracking:
             if Sb.shape[:2] == (1, 1):
                 return rhs / Sb[0, 0]
             return np.linalg.solve(np.moveaxis(Sb, -1, 0), rhs.T[..., None])[..., 0].T
-        aff = self.robot.dynamics(mode).affine(x[:n], x[n:])
+        return self.from_affine(t, x, self.robot.dynamics(mode).affine(x[:n], x[n:]))
+
+    def from_affine(self, t, x, aff):
+        """u = (S b)^-1 (v - S a) given the mode's affine dynamics at x (3.2)."""
         Sb = aff.b[self.outputs]
         rhs = self.v(t, x) - aff.a[self.outputs]
         if Sb.shape == (1, 1):

@@ -59,9 +59,36 @@ class ReducedClosedLoop:
             x = np.concatenate([self.chart.positions(z[:k], self.anchor), self._rates(z[k:])])
             u = self.controller(np.asarray(t, float), x, self.mode)
             return self.dyn.vector_field(x, u)[self.index]
+        fast = self._fast()
+        if fast is not None and np.ndim(z) == 1:
+            # direct or constant-dependent chart, generated code, a controller taking the affine form:
+            # one evaluation of q'' = a + b u serves the controller and the vector field
+            q0, free, k, from_affine = fast
+            z = np.asarray(z)
+            q = q0.astype(z.dtype)
+            q[free] = z[:k]
+            qd = np.zeros_like(q)
+            qd[free] = z[k:]
+            aff = self.dyn._coded_affine(q, qd)
+            if aff is not None:
+                x = np.concatenate([q, qd])
+                u = from_affine(t, x, aff)
+                return np.concatenate([z[k:], (aff.a + aff.b @ u)[free]])
         x = self.full(z)
         u = self.controller(t, x, self.mode)
         return self.dyn.vector_field(x, u)[self.index]
+
+    def _fast(self):
+        if not hasattr(self, "_fast_path"):
+            ch = self.chart
+            ok = ((ch.direct or ch.constant_dependent) and self.dyn.use_code
+                  and hasattr(self.controller, "from_affine") and (self.controller.modes is None
+                                                                   or self.mode in self.controller.modes))
+            self._fast_path = None
+            if ok:
+                q0 = np.real(ch.positions(np.zeros(ch.n), self.anchor))
+                self._fast_path = (q0, list(ch.free), ch.n, self.controller.from_affine)
+        return self._fast_path
 
     def _rates(self, zd):
         qd = np.zeros((self.robot.n, zd.shape[1]))
