@@ -51,16 +51,18 @@ def test_cli_passive_json_matches_the_library(gait):
     assert data["speed"] == pytest.approx(data["step_length"] / data["step_period"], rel=1e-12)
 
 
-def test_cli_reports_bad_parameters():
-    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "compass-gait", "passive", "--param", "m_h=-2"],
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 2 and "m_h" in out.stderr
+def test_cli_reports_bad_parameters(capsys):
+    from leggedhybrid import cli
+    assert cli.main(["compass-gait", "passive", "--param", "m_h=-2"]) == 2     # the exit status of the command
+    assert "m_h" in capsys.readouterr().err
 
 
-def test_demo_writes_its_figures(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "demo", "--out", str(tmp_path), "--steps", "6"],
-                         capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
+def test_demo_writes_its_figures(tmp_path, capsys):
+    # in this process (which has the models' code loaded already); the `python -m leggedhybrid`
+    # entry point itself is run by test_cli_passive_json_matches_the_library above
+    from leggedhybrid import cli
+    assert cli.main(["demo", "--out", str(tmp_path), "--steps", "6"]) == 0
+    assert "done in" in capsys.readouterr().out
     for name in ("actuated_snapshots.png", "actuated_phase_portrait.png", "actuated_walk.gif", "passive_snapshots.png",
                  "passive_phase_portrait.png", "passive_walk.gif"):
         assert (tmp_path / name).stat().st_size > 1000

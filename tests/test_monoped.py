@@ -309,11 +309,22 @@ def test_planned_motion_is_periodic_in_the_hybrid_model(plans_7):
     np.testing.assert_allclose(g.robot.T_edges(lands[0].x_plus)[[3, 7]], x0[[3, 7]], atol=1e-7)
 
 
-def test_type1_unstable_and_type2_stable_near_omega_5_5():
+@pytest.fixture(scope="module")
+def map_55():
+    """(0.05, 5.5), type 2, as a 1 x 1 map through a thread pool: a fresh plan_rocking(0.05, 5.5, 1) type-2
+    solution, analysed (computed once for the two tests that need it)."""
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(1) as ex:
+        return ms.stability_map([0.05], [5.5], 1, "type2", executor=ex, progress=False)
+
+
+def test_type1_unstable_and_type2_stable_near_omega_5_5(map_55):
     """4.3.2: type-1 trajectories are unstable; small-amplitude type-2 near omega = 5.5 are stable."""
-    pls = {pl.family: pl for pl in ms.plan_rocking(0.05, 5.5, 1)}
-    assert pls["type1"].poincare_ok and pls["type1"].max_abs_eigenvalue > 1
-    assert pls["type2"].poincare_ok and pls["type2"].max_abs_eigenvalue < 1 and pls["type2"].stable
+    type1, = ms.plan_rocking(0.05, 5.5, 1, families=["type1"])
+    assert type1.family == "type1" and type1.success
+    assert type1.poincare_ok and type1.max_abs_eigenvalue > 1
+    assert map_55.family == "type2" and map_55.success[0, 0]
+    assert map_55.poincare_ok[0, 0] and map_55.max_abs_eigenvalue[0, 0] < 1 and map_55.stable[0, 0]
 
 
 def test_poincare_jacobian_by_sensitivities_agrees_with_central_differences(plans_7):
@@ -411,12 +422,14 @@ def test_admissible_region_fig_5_6():
     assert not reg.contains(b, 0.0) and reg.contains(b, 0.5 * (lo + up)) and not reg.contains(b, up + 0.1)
 
 
-def test_type1_solutions_are_unstable_across_a_grid():
+def test_type1_solutions_are_unstable_across_a_grid(plans_7):
     """4.3.2: 'none of those trajectories is stable' (type 1, t0 close to 0)."""
     found = 0
     for A in (0.05, 0.2):
         for w in (3.0, 7.0):
-            pl = ms.plan_rocking(A, w, 1, families=["type1"])[0]
+            # (0.05, 7) is the module's plans_7 (the same plan_rocking call, both families)
+            pl = plans_7["type1"] if (A, w) == (0.05, 7.0) else ms.plan_rocking(A, w, 1, families=["type1"])[0]
+            assert pl.family == "type1"
             if pl.success and pl.poincare_ok:
                 found += 1
                 assert pl.max_abs_eigenvalue > 1, (A, w, pl.max_abs_eigenvalue)
@@ -436,11 +449,9 @@ def test_cli_plan_prints_both_families(capsys):
         assert {"beta0", "beta_dot0", "eigenvalues", "max_abs_eigenvalue", "feasible", "causal"} <= set(s)
 
 
-def test_stability_map_runs_through_an_executor_and_reloads(tmp_path):
+def test_stability_map_runs_through_an_executor_and_reloads(tmp_path, map_55):
     """A 1 x 1 map through a thread pool: (0.05, 5.5) type 2 is stable (Fig. 4.8/4.9); saved and reloaded."""
-    from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(1) as ex:
-        m = ms.stability_map([0.05], [5.5], 1, "type2", executor=ex, progress=False)
+    m = map_55
     assert m.success[0, 0] and m.feasible[0, 0] and m.stable[0, 0]
     assert 0.5 <= m.t0_fraction[0, 0] < 1.5 and m.wall_time > 0
     back = lh.io.load(lh.io.save(m, tmp_path / "m.npz"))

@@ -1,7 +1,5 @@
 """Multi-point BVP planning (Sobotka 3.2-3.3) and Poincaré stability (4.2, 4.3.1)."""
 import json
-import subprocess
-import sys
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -144,26 +142,50 @@ def test_continuation_along_omega_seeds_each_solution_with_the_last(gait, planne
         assert m.residual < 1e-8
 
 
-def test_small_stability_map_is_identical_with_process_and_thread_pools_and_minimal_at_04_4(tmp_path):
-    A, W = [0.3, 0.4, 0.5], [3.5, 4.0, 4.5]
+MAP_A, MAP_W = [0.3, 0.4, 0.5], [3.5, 4.0, 4.5]
+
+
+@pytest.fixture(scope="module")
+def small_map():
+    """The 3x3 stability map around the thesis point, rows planned in worker processes (computed once)."""
     with ProcessPoolExecutor(2) as ex:
-        mp = stability_map(A, W, executor=ex, progress=False)
+        return stability_map(MAP_A, MAP_W, executor=ex, progress=False)
+
+
+def test_small_stability_map_is_identical_with_process_and_thread_pools(small_map):
+    """Rows are independent and deterministic: a thread pool on a 2x2 sub-grid (a row continued over two
+    steps from the reference, and omega continued below the reference) gives bit-identical entries."""
+    A, W = MAP_A[:2], MAP_W[:2]
     with ThreadPoolExecutor(2) as ex:
         mt = stability_map(A, W, executor=ex, progress=False)
-    np.testing.assert_array_equal(mp.max_abs_eigenvalue, mt.max_abs_eigenvalue)
-    np.testing.assert_array_equal(mp.params, mt.params)
-    assert mp.success.all()
-    i, j = np.unravel_index(np.nanargmin(mp.max_abs_eigenvalue), mp.max_abs_eigenvalue.shape)
-    assert (A[i], W[j]) == (0.4, 4.0)
-    back = lh.io.load(lh.io.save(mp, tmp_path / "map.npz"))
-    np.testing.assert_array_equal(back.max_abs_eigenvalue, mp.max_abs_eigenvalue)
-    np.testing.assert_array_equal(back.eigenvalues, mp.eigenvalues)
+    sub = np.ix_(range(2), range(2))
+    np.testing.assert_array_equal(mt.A, A)
+    np.testing.assert_array_equal(mt.omega, W)
+    assert mt.success.all()
+    np.testing.assert_array_equal(mt.max_abs_eigenvalue, small_map.max_abs_eigenvalue[sub])
+    np.testing.assert_array_equal(mt.eigenvalues, small_map.eigenvalues[sub])
+    np.testing.assert_array_equal(mt.params, small_map.params[sub])
 
 
-def test_cli_plan_prints_the_thesis_keys():
-    out = subprocess.run([sys.executable, "-m", "leggedhybrid", "compass-gait", "plan", "--A", "0.4", "--omega",
-                          "4", "--json"], capture_output=True, text=True, timeout=600, check=True)
-    d = json.loads(out.stdout)
+def test_small_stability_map_is_minimal_at_04_4(small_map):
+    assert small_map.success.all()
+    m = small_map.max_abs_eigenvalue
+    i, j = np.unravel_index(np.nanargmin(m), m.shape)
+    assert (MAP_A[i], MAP_W[j]) == (0.4, 4.0)
+    assert m[i, j] == pytest.approx(0.2606, abs=1e-3)      # Sobotka 4.3.1, as the single plan above
+
+
+def test_stability_map_round_trips_through_io(small_map, tmp_path):
+    back = lh.io.load(lh.io.save(small_map, tmp_path / "map.npz"))
+    np.testing.assert_array_equal(back.max_abs_eigenvalue, small_map.max_abs_eigenvalue)
+    np.testing.assert_array_equal(back.eigenvalues, small_map.eigenvalues)
+
+
+def test_cli_plan_prints_the_thesis_keys(capsys):
+    # in this process (the `python -m leggedhybrid` entry point itself is run by tests/test_io_cli.py)
+    from leggedhybrid import cli
+    assert cli.main(["compass-gait", "plan", "--A", "0.4", "--omega", "4", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
     for key in ("t0", "beta0", "alpha_dot0", "beta_dot0", "eigenvalues", "max_abs_eigenvalue", "speed", "min_Ry",
                 "max_friction_ratio", "scuffing"):
         assert key in d
