@@ -5,7 +5,7 @@
     system = robot.hybrid_system()
     traj = lh.simulate(system, x0, (0, 10), "stance_ref")
 """
-from . import analysis, control, hybrid, io, mechanics, models
+from . import analysis, baseline, control, hybrid, io, mechanics, models
 from .hybrid import HybridSystem, HybridTrajectory, simulate
 
 __version__ = "0.1.0"
@@ -19,4 +19,4 @@ def __getattr__(name):
         import importlib
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-__all__ = ["mechanics", "hybrid", "models", "control", "analysis", "io", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]
+__all__ = ["mechanics", "baseline", "hybrid", "models", "control", "analysis", "io", "simulate", "HybridSystem", "HybridTrajectory", "__version__"]
