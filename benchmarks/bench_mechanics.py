@@ -18,6 +18,7 @@ import numpy as np
 import sympy as sp
 
 import leggedhybrid as lh
+from leggedhybrid.baseline import baseline
 from leggedhybrid.mechanics import CompiledModel, codegen, compile_model
 from leggedhybrid.mechanics.lagrange import derive_christoffel
 
@@ -99,7 +100,9 @@ def main(repeat: int = 2000):
     robot_base = lh.models.compass_gait(slope=0.0525)
     robot_base.compiled = base
     robot_base._dynamics = {}
-    dyn_base = robot_base.dynamics("stance_ref")
+    with baseline():            # the KKT solve per call on the lambdified functions, no generated mode code
+        dyn_base = robot_base.dynamics("stance_ref")
+        robot_base.dynamics("stance_other")
     b = timeit.timeit(lambda: each(dyn_base), number=reps) / (reps * len(states)) * 1e6
     ratio_line("stance vector field per evaluation", a, b, "us")
 
