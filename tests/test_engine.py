@@ -172,3 +172,19 @@ def test_mode_code_is_cached_on_disk(tmp_path, monkeypatch):
     assert len(files) == 1
     text = (tmp_path / files[0]).read_text()
     assert "np.linalg" not in text and "def rhs" in text and "def affine" in text
+
+
+def test_one_coordinate_model_keeps_matrix_shapes():
+    """A 1 x 1 mass matrix and 2 x 1 Jacobians stay matrices (the printer emits r x 1 matrices as vectors)."""
+    from leggedhybrid.mechanics import Body, MechanicalModel, compile_model
+    th = sp.Symbol("th")
+    m, l, g = sp.symbols("m l g")
+    bob = sp.Matrix([l * sp.sin(th), -l * sp.cos(th)])
+    model = MechanicalModel("engine_pendulum", [th], {m: 2.0, l: 0.5, g: 9.81}, [Body("bob", m, bob, 0, th)],
+                            sp.Matrix([[1]]), points={"bob": bob})
+    cm = compile_model(model)
+    p = cm.default_parameters
+    M = cm.mass_matrix(np.array([0.3]), p)
+    J = cm.point_jacobians(np.array([0.3]), p)
+    assert M.shape == (1, 1) and M[0, 0] == pytest.approx(2.0 * 0.5 ** 2)
+    assert J.shape == (2, 1) and J[:, 0] == pytest.approx([0.5 * np.cos(0.3), 0.5 * np.sin(0.3)])

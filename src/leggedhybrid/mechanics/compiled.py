@@ -86,6 +86,14 @@ def _symbolic_functions(model: MechanicalModel) -> dict:
     }
 
 
+def _matrix(v, rows: int, cols: int):
+    """A generated r x 1 matrix comes back as a vector (the printer cannot tell them apart): restore it."""
+    v = np.asarray(v)
+    if cols == 1 and v.shape[:2] != (rows, 1):
+        return v.reshape((rows, 1) + v.shape[1:])
+    return v
+
+
 class CompiledModel:
     """Fast numeric evaluation of a :class:`MechanicalModel`.
 
@@ -134,7 +142,7 @@ class CompiledModel:
     # Each method takes the parameter vector p explicitly: one compiled model
     # serves every parameter set (sweeps do not regenerate code).
     def mass_matrix(self, q, p):
-        return self._M(q, p)
+        return _matrix(self._M(q, p), self.n, self.n) if self.n == 1 else self._M(q, p)
 
     def bias(self, q, qd, p):
         """h(q, q') = C(q, q') q' + G(q) + D(q) q' (D: viscous dampers, zero without)."""
@@ -142,10 +150,10 @@ class CompiledModel:
 
     def damping(self, q, p):
         """D(q): the dampers' generalised force is -D q' (power -q'^T D q')."""
-        return self._D(q, p)
+        return _matrix(self._D(q, p), self.n, self.n) if self.n == 1 else self._D(q, p)
 
     def coriolis(self, q, qd, p):
-        return self._C(q, qd, p)
+        return _matrix(self._C(q, qd, p), self.n, self.n) if self.n == 1 else self._C(q, qd, p)
 
     def gravity(self, q, p):
         return self._G(q, p)
@@ -173,7 +181,8 @@ class CompiledModel:
 
     def point_jacobians(self, q, p):
         """Stacked Jacobians, rows (point0 x, point0 y, point1 x, ...)."""
-        return self._point_jacobians(q, p)
+        J = self._point_jacobians(q, p)
+        return _matrix(J, 2 * len(self.point_names), 1) if self.n == 1 else J
 
     def point_bias(self, q, qd, p):
         """Stacked J_dot q' of all points."""
@@ -182,7 +191,11 @@ class CompiledModel:
     def dynamics(self, q, qd, p):
         """(M, h, J, Jdot qd) in one call with shared subexpressions; J and Jdot qd
         stack the rows (x, y) of the contact points only."""
-        return self._dynamics(q, qd, p)
+        out = self._dynamics(q, qd, p)
+        if self.n == 1:
+            M, h, J, Jd = out
+            out = (_matrix(M, 1, 1), h, _matrix(J, 2 * self.n_contact_points, 1), Jd)
+        return out
 
     def bodies(self, q, p):
         """Mass-centre positions, shape (bodies, 2)."""
