@@ -31,7 +31,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = ["cache_dir", "generate_source", "load_or_build", "clear_cache", "CODEGEN_VERSION"]
 
-CODEGEN_VERSION = "4"
+CODEGEN_VERSION = "5"
 _HEADER = "# leggedhybrid generated code -- do not edit\n"
 _SIG_PREFIX = "# hmac-sha256: "
 _MEMO: dict[str, dict] = {}

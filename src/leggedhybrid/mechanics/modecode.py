@@ -43,7 +43,7 @@ import sympy as sp
 
 __all__ = ["mode_functions", "ldlt_steps", "MODECODE_VERSION"]
 
-MODECODE_VERSION = "1"
+MODECODE_VERSION = "2"
 
 
 class _Program:
