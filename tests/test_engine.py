@@ -188,3 +188,32 @@ def test_one_coordinate_model_keeps_matrix_shapes():
     J = cm.point_jacobians(np.array([0.3]), p)
     assert M.shape == (1, 1) and M[0, 0] == pytest.approx(2.0 * 0.5 ** 2)
     assert J.shape == (2, 1) and J[:, 0] == pytest.approx([0.5 * np.cos(0.3), 0.5 * np.sin(0.3)])
+
+
+def test_ring_trig_linearisation_equals_the_expand_path():
+    """The cold build's sparse-ring product-to-sum rewriting equals the sympy.expand one, term by term."""
+    from leggedhybrid.mechanics import lagrange
+    rng = np.random.default_rng(5)
+    a, b, c, k = sp.symbols("a b c k")
+    atoms = [sp.sin(a), sp.cos(a), sp.sin(a + b), sp.cos(b - c), sp.sin(2 * c), k, a, sp.Rational(3, 2)]
+    checked = 0
+    for _ in range(40):
+        e = sum(sp.Mul(*[atoms[i] for i in rng.integers(0, len(atoms), rng.integers(1, 5))]) for _ in range(3))
+        ring = lagrange._trig_linearize_ring(e)
+        if ring is None:
+            continue
+        assert sp.expand(ring - lagrange._trig_linearize_expand(e)) == 0, e
+        checked += 1
+    assert checked >= 30
+
+
+@pytest.mark.parametrize("factory", [lh.models.compass_gait, lh.models.monoped])
+def test_direct_derivation_in_the_ring_equals_sympy_differentiation(factory, monkeypatch):
+    from leggedhybrid.mechanics import lagrange
+    model = factory().mechanical_model
+    fast = lagrange.derive_direct(model)
+    monkeypatch.setattr(lagrange, "_direct_in_ring", lambda *args: None)
+    slow = lagrange.derive_direct(model)
+    for A, B in ((fast.M, slow.M), (fast.h, slow.h)):
+        for x, y in zip(A, B):
+            assert sp.expand(lagrange.trig_linearize(x - y)) == 0
