@@ -217,3 +217,23 @@ def test_direct_derivation_in_the_ring_equals_sympy_differentiation(factory, mon
     for A, B in ((fast.M, slow.M), (fast.h, slow.h)):
         for x, y in zip(A, B):
             assert sp.expand(lagrange.trig_linearize(x - y)) == 0
+
+
+def test_fast_closed_loops_equal_the_kkt_closed_loop(rng):
+    """The planners' closed loops (PFL (3.2)-(3.3) substituted) on the fast paths equal controller + KKT."""
+    from leggedhybrid.studies import compass_gait as cgs
+    from leggedhybrid.studies import monoped as ms
+    gait, rock = cgs.ActuatedCompassGait(0.4, 4.0), ms.MonopedRocking(0.2, 5.0)
+    for cl, z0 in ((gait.closed_loop, [2.9, 0.5, 0.3, -0.2]), (rock.tilt, [0.1, 1.6, 0.2, 0.3]),
+                   (rock.support, [1.6, 0.2])):
+        assert cl._pfl1() is not None and cl.vectorized
+        n = cl.robot.n
+        for _ in range(3):
+            z = np.asarray(z0) + 0.05 * rng.normal(size=len(z0))
+            t = float(rng.uniform(0, 1))
+            x = cl.chart.to_full(z)
+            kkt = cl.dyn._kkt(x[:n], x[n:])
+            u = cl.controller.from_affine(t, x, kkt)
+            ref = np.concatenate([z[cl.chart.n:], (kkt.a + kkt.b @ u)[cl.free]])
+            assert np.max(np.abs(cl(t, z) - ref)) < 1e-11
+            assert np.max(np.abs(cl(np.array([t, t]), np.column_stack([z, z]))[:, 1] - ref)) < 1e-11

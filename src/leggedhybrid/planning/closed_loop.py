@@ -59,6 +59,10 @@ class ReducedClosedLoop:
             x = np.concatenate([self.chart.positions(z[:k], self.anchor), self._rates(z[k:])])
             u = self.controller(np.asarray(t, float), x, self.mode)
             return self.dyn.vector_field(x, u)[self.index]
+        if self._pfl1() is not None and np.ndim(z) == 1:
+            f = self._pfl1_field(t, z)
+            if f is not None:
+                return f
         fast = self._fast()
         if fast is not None and np.ndim(z) == 1:
             # direct or constant-dependent chart, generated code, a controller taking the affine form:
@@ -78,12 +82,42 @@ class ReducedClosedLoop:
         u = self.controller(t, x, self.mode)
         return self.dyn.vector_field(x, u)[self.index]
 
+    def _pfl1(self):
+        """The pieces of the single-input PFL closed loop in straight arithmetic, or None."""
+        if not hasattr(self, "_pfl1_path"):
+            fast = self._fast()
+            c = self.controller
+            self._pfl1_path = None
+            if fast is not None and getattr(c, "_scalar", None) is not None and self.robot.compiled.m == 1:
+                affine, _, extra, p, n, m, k, det_ref = self.dyn._generated()
+                kp, kd = c._scalar
+                self._pfl1_path = (fast[0], np.array(fast[1]), fast[2], affine, extra, p, int(c._y[0]), kp, kd,
+                                   c.reference, det_ref)
+        return self._pfl1_path
+
+    def _pfl1_field(self, t, z):
+        """(3.2)-(3.3) with one output: u = (v - a_j) / b_j, q'' = a + b u, from one generated call."""
+        q0, free, k, affine, extra, p, j, kp, kd, ref, det_ref = self._pfl1_path
+        z = np.asarray(z)
+        q = q0.astype(np.result_type(z, float))
+        q[free] = z[:k]
+        qd = np.zeros_like(q)
+        qd[free] = z[k:]
+        out = affine(q, qd, *extra, p)
+        if det_ref is not None and not abs(out[4][0]) > 1e-6 * det_ref:
+            return None                                    # near a chart singularity: the KKT path
+        a, b = out[0], out[1]                              # b is a vector for one input
+        r, rd, rdd = ref(t)
+        v = rdd + kd * (rd - qd[j]) + kp * (r - q[j])
+        qdd = a + b * ((v - a[j]) / b[j])
+        return np.concatenate([z[k:], qdd[free]])
+
     def _fast(self):
         if not hasattr(self, "_fast_path"):
             ch = self.chart
-            ok = ((ch.direct or ch.constant_dependent) and self.dyn.use_code
-                  and hasattr(self.controller, "from_affine") and (self.controller.modes is None
-                                                                   or self.mode in self.controller.modes))
+            c = self.controller
+            ok = ((ch.direct or ch.constant_dependent) and self.dyn.use_code and _is_pfl(c)
+                  and (c.modes is None or self.mode in c.modes))
             self._fast_path = None
             if ok:
                 q0 = np.real(ch.positions(np.zeros(ch.n), self.anchor))
@@ -94,3 +128,11 @@ class ReducedClosedLoop:
         qd = np.zeros((self.robot.n, zd.shape[1]))
         qd[self.free] = zd
         return qd
+
+
+def _is_pfl(controller) -> bool:
+    """A PFLTracking whose control law is not overridden (ComputedTorque keeps its own formula)."""
+    from ..control.tracking import PFLTracking
+    t = type(controller)
+    return isinstance(controller, PFLTracking) and t.__call__ is PFLTracking.__call__ \
+        and t.from_affine is PFLTracking.from_affine and t.v is PFLTracking.v
