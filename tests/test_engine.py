@@ -237,3 +237,29 @@ def test_fast_closed_loops_equal_the_kkt_closed_loop(rng):
             ref = np.concatenate([z[cl.chart.n:], (kkt.a + kkt.b @ u)[cl.free]])
             assert np.max(np.abs(cl(t, z) - ref)) < 1e-11
             assert np.max(np.abs(cl(np.array([t, t]), np.column_stack([z, z]))[:, 1] - ref)) < 1e-11
+
+
+def test_changed_gains_reach_the_fast_closed_loop():
+    from leggedhybrid.studies import compass_gait as cgs
+    gait = cgs.ActuatedCompassGait(0.4, 4.0)
+    cl, z = gait.closed_loop, np.array([2.9, 0.5, 0.3, -0.2])
+    before = cl(0.3, z)
+    cl.controller.Kp = 4 * 100.0
+    after = cl(0.3, z)
+    x = cl.chart.to_full(z)
+    kkt = cl.dyn._kkt(x[:cl.robot.n], x[cl.robot.n:])
+    ref = (kkt.a + kkt.b @ cl.controller.from_affine(0.3, x, kkt))[cl.free]
+    assert not np.allclose(before, after) and np.max(np.abs(after[2:] - ref)) < 1e-11
+    with pytest.raises(ValueError, match="Kd"):
+        cl.controller.Kd = [1.0, 2.0]
+
+
+def test_baseline_is_per_thread():
+    import threading
+    seen = {}
+    with baseline():
+        t = threading.Thread(target=lambda: seen.setdefault("other", lh.baseline.active()))
+        t.start()
+        t.join()
+        seen["here"] = lh.baseline.active()
+    assert seen == {"other": False, "here": True} and not lh.baseline.active()

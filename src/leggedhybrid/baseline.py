@@ -19,23 +19,24 @@ same process, and the tests can check that both give the same numbers.
 """
 from __future__ import annotations
 
+import threading
 from contextlib import contextmanager
 
 __all__ = ["baseline", "active"]
 
-_DEPTH = [0]
+_STATE = threading.local()      # per thread: other threads keep the current paths (sweeps pass it on)
 
 
 def active() -> bool:
-    """True inside :func:`baseline`."""
-    return _DEPTH[0] > 0
+    """True inside :func:`baseline` (in this thread)."""
+    return getattr(_STATE, "depth", 0) > 0
 
 
 @contextmanager
 def baseline():
-    """Build objects with the previous code paths while the block runs."""
-    _DEPTH[0] += 1
+    """Build objects with the previous code paths while the block runs (in this thread)."""
+    _STATE.depth = getattr(_STATE, "depth", 0) + 1
     try:
         yield
     finally:
-        _DEPTH[0] -= 1
+        _STATE.depth -= 1

@@ -100,12 +100,34 @@ class PFLTracking:
             raise ValueError(f"outputs must name {m} coordinate(s) (one per input), got {len(idx)}")
         self.outputs = idx
         self.reference = reference
-        self.Kp = _gain(Kp, len(idx), "Kp")
-        self.Kd = _gain(Kd, len(idx), "Kd")
         self._y = np.array(idx)
         self._yd = robot.n + self._y
-        self._scalar = (float(self.Kp[0, 0]), float(self.Kd[0, 0])) if len(idx) == 1 else None
+        self.Kp = Kp
+        self.Kd = Kd
         self.modes = None if modes is None else {robot.contact_mode(mm).name for mm in modes}
+
+    # the gains are validated when set, and the scalar fast path follows them
+    @property
+    def Kp(self) -> np.ndarray:
+        return self._Kp
+
+    @Kp.setter
+    def Kp(self, K):
+        self._Kp = _gain(K, len(self.outputs), "Kp")
+        self._rescalar()
+
+    @property
+    def Kd(self) -> np.ndarray:
+        return self._Kd
+
+    @Kd.setter
+    def Kd(self, K):
+        self._Kd = _gain(K, len(self.outputs), "Kd")
+        self._rescalar()
+
+    def _rescalar(self):
+        ok = len(self.outputs) == 1 and hasattr(self, "_Kp") and hasattr(self, "_Kd")
+        self._scalar = (float(self._Kp[0, 0]), float(self._Kd[0, 0])) if ok else None
 
     #: accepts N states at once (x of shape (2n, N), t of shape (N,)), see :meth:`__call__`
     vectorized = True

@@ -90,14 +90,15 @@ class ReducedClosedLoop:
             self._pfl1_path = None
             if fast is not None and getattr(c, "_scalar", None) is not None and self.robot.compiled.m == 1:
                 affine, _, extra, p, n, m, k, det_ref = self.dyn._generated()
-                kp, kd = c._scalar
-                self._pfl1_path = (fast[0], np.array(fast[1]), fast[2], affine, extra, p, int(c._y[0]), kp, kd,
-                                   c.reference, det_ref)
+                self._pfl1_path = (fast[0], np.array(fast[1]), fast[2], affine, extra, p, int(c._y[0]), det_ref)
         return self._pfl1_path
 
     def _pfl1_field(self, t, z):
         """(3.2)-(3.3) with one output: u = (v - a_j) / b_j, q'' = a + b u, from one generated call."""
-        q0, free, k, affine, extra, p, j, kp, kd, ref, det_ref = self._pfl1_path
+        q0, free, k, affine, extra, p, j, det_ref = self._pfl1_path
+        c = self.controller
+        kp, kd = c._scalar                                 # read each call: the gains may be changed
+        ref = c.reference
         z = np.asarray(z)
         q = q0.astype(np.result_type(z, float))
         q[free] = z[:k]
