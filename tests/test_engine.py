@@ -110,7 +110,7 @@ def test_near_singular_chart_falls_back_to_the_kkt_solve(rng):
     q, qd = x[:robot.n], x[robot.n:]
     dyn._generated()
     code = list(dyn._code)
-    code[-1] = np.inf                               # pretend every det J_D is near zero
+    code[-2] = np.inf                               # det_ref: pretend every det J_D is near zero
     dyn._code, dyn._memo = tuple(code), None
     assert dyn._coded_affine(q, qd) is None
     assert np.array_equal(dyn.affine(q, qd).a, dyn._kkt(q, qd).a)
@@ -226,7 +226,7 @@ def test_fast_closed_loops_equal_the_kkt_closed_loop(rng):
     gait, rock = cgs.ActuatedCompassGait(0.4, 4.0), ms.MonopedRocking(0.2, 5.0)
     for cl, z0 in ((gait.closed_loop, [2.9, 0.5, 0.3, -0.2]), (rock.tilt, [0.1, 1.6, 0.2, 0.3]),
                    (rock.support, [1.6, 0.2])):
-        assert cl._pfl1() is not None and cl.vectorized
+        assert cl._fast() is not None and cl._fast()[-1] and cl.vectorized     # the one-input law
         n = cl.robot.n
         for _ in range(3):
             z = np.asarray(z0) + 0.05 * rng.normal(size=len(z0))

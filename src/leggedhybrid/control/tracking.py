@@ -141,10 +141,9 @@ class PFLTracking:
         n = self.robot.n
         y, yd = x[self.outputs], x[n:][self.outputs]
         r, rd, rdd = self.reference(t)
-        if x.ndim == 2:
-            k = len(self.outputs)
-            r, rd, rdd = (np.reshape(np.broadcast_to(v, (k, x.shape[1])) if np.ndim(v) < 2 and np.size(v) != k
-                                     * x.shape[1] else v, (k, x.shape[1])) for v in (r, rd, rdd))
+        if x.ndim == 2:                          # references of shape (N,), (k,) or (k, N) -> (k, N)
+            k, N = len(self.outputs), x.shape[1]
+            r, rd, rdd = (np.broadcast_to(np.reshape(v, (k, -1)), (k, N)) for v in (r, rd, rdd))
         return rdd + self.Kd @ (rd - yd) + self.Kp @ (r - y)
 
     def __call__(self, t, x, mode):

@@ -182,21 +182,27 @@ class ModeDynamics:
             p = np.asarray(self.p, dtype=float)
             affine, rhs = code["affine"], code["rhs"]
             n, m, k = cm.n, cm.m, len(self.rows)
-            check = not self.direct and k > 0
             det_ref = None
-            if check:   # |det J_D| where the chart was chosen: the scale of "near-singular"
+            if not self.direct and k > 0:   # |det J_D| where the chart was chosen: the scale of "near-singular"
                 q = np.random.default_rng(11).uniform(-1.2, 1.2, n)
                 det_ref = abs(float(np.real(affine(q, np.zeros(n), *extra, p)[4][0])))
-            self._code = (affine, rhs, extra, p, n, m, k, det_ref)
+            self._code = (affine, rhs, extra, p, n, m, k, det_ref, code)
         return self._code
 
-    def _coded_affine(self, q, qd):
-        affine, _, extra, p, n, m, k, det_ref = self._generated()
+    def raw_affine(self, q, qd):
+        """The generated ``(a, b, lam_a, lam_b[, det J_D])`` as the code returns them (b is a vector
+        for one input), or None where the chart is near-singular (use :meth:`affine` there)."""
+        affine, _, extra, p, *_, det_ref, _ = self._generated()
         out = affine(q, qd, *extra, p)
-        if det_ref is not None:
-            det = out[4][0]
-            if not abs(det) > 1e-6 * det_ref:     # also catches nan
-                return None
+        if det_ref is not None and not abs(out[4][0]) > 1e-6 * det_ref:     # also catches nan
+            return None
+        return out
+
+    def _coded_affine(self, q, qd):
+        out = self.raw_affine(q, qd)
+        if out is None:
+            return None
+        n, m, k = self.n, self.B.shape[1], len(self.rows)
         return AffineDynamics(out[0], np.reshape(out[1], (n, m)), out[2], np.reshape(out[3], (k, m)))
 
     def row(self, point: str, axis: int = 1) -> int:
@@ -303,7 +309,7 @@ class ModeDynamics:
         """
         if not self.use_code:
             raise ValueError(f"mode {self.name!r}: batch evaluation needs the generated code")
-        affine, _, extra, p, n, m, k, det_ref = self._generated()
+        affine, _, extra, p, n, m, k, det_ref, _ = self._generated()
         N = q.shape[1]
         out = affine(q, qd, *extra, p)
         a, b, la, lb = out[:4]
@@ -335,7 +341,7 @@ class ModeDynamics:
         impl = []
 
         def build():
-            code = self.compiled.mode_code(self.rows, self.dependent, framed=self.frame is not None)
+            code = self._generated()[-1]
             real, cplx = code["rhs_real"], code["rhs_complex"]
             tail = [0.0] * self.compiled.m + ([] if self.frame is None else
                                               np.asarray(self.frame, dtype=float).ravel().tolist())

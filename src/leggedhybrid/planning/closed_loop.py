@@ -59,71 +59,53 @@ class ReducedClosedLoop:
             x = np.concatenate([self.chart.positions(z[:k], self.anchor), self._rates(z[k:])])
             u = self.controller(np.asarray(t, float), x, self.mode)
             return self.dyn.vector_field(x, u)[self.index]
-        if self._pfl1() is not None and np.ndim(z) == 1:
-            f = self._pfl1_field(t, z)
-            if f is not None:
-                return f
         fast = self._fast()
         if fast is not None and np.ndim(z) == 1:
-            # direct or constant-dependent chart, generated code, a controller taking the affine form:
-            # one evaluation of q'' = a + b u serves the controller and the vector field
-            q0, free, k, from_affine = fast
-            z = np.asarray(z)
-            q = q0.astype(z.dtype)
-            q[free] = z[:k]
-            qd = np.zeros_like(q)
-            qd[free] = z[k:]
-            aff = self.dyn._coded_affine(q, qd)
-            if aff is not None:
-                x = np.concatenate([q, qd])
-                u = from_affine(t, x, aff)
-                return np.concatenate([z[k:], (aff.a + aff.b @ u)[free]])
+            f = self._fast_field(fast, t, z)
+            if f is not None:
+                return f
         x = self.full(z)
         u = self.controller(t, x, self.mode)
         return self.dyn.vector_field(x, u)[self.index]
 
-    def _pfl1(self):
-        """The pieces of the single-input PFL closed loop in straight arithmetic, or None."""
-        if not hasattr(self, "_pfl1_path"):
-            fast = self._fast()
-            c = self.controller
-            self._pfl1_path = None
-            if fast is not None and getattr(c, "_scalar", None) is not None and self.robot.compiled.m == 1:
-                affine, _, extra, p, n, m, k, det_ref = self.dyn._generated()
-                self._pfl1_path = (fast[0], np.array(fast[1]), fast[2], affine, extra, p, int(c._y[0]), det_ref)
-        return self._pfl1_path
-
-    def _pfl1_field(self, t, z):
-        """(3.2)-(3.3) with one output: u = (v - a_j) / b_j, q'' = a + b u, from one generated call."""
-        q0, free, k, affine, extra, p, j, det_ref = self._pfl1_path
-        c = self.controller
-        kp, kd = c._scalar                                 # read each call: the gains may be changed
-        ref = c.reference
-        z = np.asarray(z)
-        q = q0.astype(np.result_type(z, float))
-        q[free] = z[:k]
-        qd = np.zeros_like(q)
-        qd[free] = z[k:]
-        out = affine(q, qd, *extra, p)
-        if det_ref is not None and not abs(out[4][0]) > 1e-6 * det_ref:
-            return None                                    # near a chart singularity: the KKT path
-        a, b = out[0], out[1]                              # b is a vector for one input
-        r, rd, rdd = ref(t)
-        v = rdd + kd * (rd - qd[j]) + kp * (r - q[j])
-        qdd = a + b * ((v - a[j]) / b[j])
-        return np.concatenate([z[k:], qdd[free]])
-
     def _fast(self):
+        """What the fast path needs, or None: a chart whose dependent coordinates are constants
+        (direct, or a flat foot), generated code and a :class:`PFLTracking` controller acting here."""
         if not hasattr(self, "_fast_path"):
-            ch = self.chart
-            c = self.controller
+            ch, c = self.chart, self.controller
             ok = ((ch.direct or ch.constant_dependent) and self.dyn.use_code and _is_pfl(c)
                   and (c.modes is None or self.mode in c.modes))
             self._fast_path = None
             if ok:
                 q0 = np.real(ch.positions(np.zeros(ch.n), self.anchor))
-                self._fast_path = (q0, list(ch.free), ch.n, self.controller.from_affine)
+                self._fast_path = (q0, np.array(ch.free), ch.n, c._scalar is not None and self.robot.compiled.m == 1)
         return self._fast_path
+
+    def _fast_field(self, fast, t, z):
+        """One generated evaluation of q'' = a + b u serves the controller (3.2)-(3.3) and the vector
+        field; with one input the law u = (v - a_j) / b_j is plain arithmetic. None near a chart
+        singularity (the caller takes the KKT path)."""
+        q0, free, k, single = fast
+        z = np.asarray(z)
+        q = q0.astype(np.result_type(z, float))
+        q[free] = z[:k]
+        qd = np.zeros_like(q)
+        qd[free] = z[k:]
+        out = self.dyn.raw_affine(q, qd)
+        if out is None:
+            return None
+        c = self.controller
+        if single:
+            a, b = out[0], out[1]                          # b is a vector for one input
+            j = c._y[0]
+            kp, kd = c._scalar                             # read each call: the gains may be changed
+            r, rd, rdd = c.reference(t)
+            v = rdd + kd * (rd - qd[j]) + kp * (r - q[j])
+            qdd = a + b * ((v - a[j]) / b[j])
+        else:
+            aff = self.dyn._coded_affine(q, qd)
+            qdd = aff.a + aff.b @ c.from_affine(t, np.concatenate([q, qd]), aff)
+        return np.concatenate([z[k:], qdd[free]])
 
     def _rates(self, zd):
         qd = np.zeros((self.robot.n, zd.shape[1]))

@@ -298,7 +298,7 @@ class ActuatedCompassGait:
         if not lc.converged:
             return motion, lc
         t0 = float(lc.z[3])
-        traj = pm.evaluate(lc.z).trajectory
+        traj = lc.trajectory                 # the map's run from z* itself
         t = np.linspace(t0, t0 + self.half_period, 101)
         t[-1] = min(t[-1], traj.events[-1].t)
         x = np.column_stack([self.closed_loop.reduce(traj(tk)) for tk in t])
