@@ -6,6 +6,7 @@ pendulum (built in milliseconds) instead of a robot: M = m l^2 + I exactly.
 import multiprocessing as mp
 import os
 import stat
+import warnings
 
 import numpy as np
 import pytest
@@ -137,3 +138,24 @@ def test_damaged_key_is_replaced_and_models_still_build(tmp_path, monkeypatch):
     assert origin == "built" and m00 == pytest.approx(M00, rel=1e-14)
     assert stat.S_IMODE((tmp_path / ".hmac-key").stat().st_mode) == 0o600
     assert _load(tmp_path, monkeypatch)[0] == "disk"
+
+
+def test_key_written_by_another_process_meanwhile_is_kept(tmp_path, monkeypatch):
+    """The race CI hit: the key appears between this process's first read and its check."""
+    real_read = codegen._read_key
+    theirs = "ab" * 32
+    calls = []
+
+    def read_then_lose_race(path):
+        calls.append(path)
+        if len(calls) == 1:            # first look: no key yet; then the other process links its key
+            path.write_text(theirs)
+            return None
+        return real_read(path)
+
+    monkeypatch.setattr(codegen, "_read_key", read_then_lose_race)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # replacing a key would warn "damaged"
+        key = codegen._secret(tmp_path)
+    assert key == bytes.fromhex(theirs)
+    assert (tmp_path / ".hmac-key").read_text() == theirs

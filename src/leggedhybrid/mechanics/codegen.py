@@ -197,7 +197,9 @@ def _secret(d: Path) -> bytes:
     if key is not None:
         return key
     d.mkdir(parents=True, exist_ok=True)
-    damaged = path.exists()
+    # another process may have linked its key between the read above and now:
+    # only a key that exists and still cannot be read is damaged
+    damaged = path.exists() and _read_key(path) is None
     fd, tmp = tempfile.mkstemp(dir=d, prefix=".key-")
     try:
         os.write(fd, secrets.token_hex(32).encode())
