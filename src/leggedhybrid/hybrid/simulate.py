@@ -31,6 +31,7 @@ import warnings
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from . import accelerate
 from .derivatives import derivative, jacobian
 from .system import HybridSystem, Reset, Transition
 from .trajectory import Event, HybridTrajectory, Segment
@@ -98,7 +99,7 @@ def _missed_crossing(system, tr, sol, t_ext, n, t_start):
     return brentq(s, t_a, t_ext, xtol=1e-14, rtol=1e-14)
 
 
-def _heading(system, tr, rhs, t, x, s0):
+def _heading(system, tr, rhs, t, x, s0, jit=None):
     """Sign of the guard's motion from a point where it is (nearly) zero; 0 if unclear.
 
     Integrates the mode briefly (1e-5 s, then 1e-4 s, 1e-3 s until the change is
@@ -107,8 +108,12 @@ def _heading(system, tr, rhs, t, x, s0):
     """
     scale = 1e-13 * (1.0 + abs(s0) + float(np.max(np.abs(x))))
     for h in (1e-5, 1e-4, 1e-3):
-        sol = solve_ivp(lambda tt, y: np.real(rhs(tt, y)), (t, t + h), np.real(x), method="DOP853",
-                        rtol=1e-12, atol=1e-14)
+        if jit is not None:
+            from .dop853 import integrate
+            sol = integrate(jit[0], None, jit[2], (t, t + h), np.real(x), rtol=1e-12, atol=1e-14, entry=jit[3])
+        else:
+            sol = solve_ivp(lambda tt, y: np.real(rhs(tt, y)), (t, t + h), np.real(x), method="DOP853",
+                            rtol=1e-12, atol=1e-14)
         s1 = float(np.real(system.guard_value(tr, t + h, sol.y[:, -1])))
         if abs(s1 - s0) > scale:
             return np.sign(s1 - s0)
@@ -139,7 +144,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
              sensitivity: bool = False, seed=None, t0_sensitivity: bool = False, zero_tol: float = 1e-9,
              grazing_tol: float = 1e-6, detect_grazing: bool = False,
              chatter_count: int = 5, chatter_time: float = 1e-9,
-             derivative_method: str = "complex", sensitivity_error_control: bool | None = None) -> HybridTrajectory:
+             derivative_method: str = "complex", sensitivity_error_control: bool | None = None,
+             integrator: str | None = None) -> HybridTrajectory:
     """Integrate ``system`` from ``x0`` in ``mode`` over ``t_span``.
 
     Parameters
@@ -166,6 +172,13 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
         off, so a run with sensitivities takes the steps of a plain run; the
         sensitivities are then as accurate as the method at those steps; None: False,
         True inside :func:`leggedhybrid.baseline.baseline`).
+    integrator:
+        ``"scipy"`` (``solve_ivp``) or ``"jit"``: the compiled DOP853 of
+        :mod:`~leggedhybrid.hybrid.dop853` (numba, the ``jit`` extra) for the segments that
+        allow it (:mod:`~leggedhybrid.hybrid.accelerate`: passive generated dynamics, declared
+        guards, ``method="DOP853"``, no sensitivities, no grazing detection); the others
+        run on scipy. Results agree to rounding. None: ``$LEGGEDHYBRID_INTEGRATOR``, else
+        ``"scipy"``. Each segment records its integrator (``Segment.integrator``).
     """
     if not isinstance(system, HybridSystem):
         raise TypeError(f"system must be a HybridSystem, got {type(system).__name__}")
@@ -186,6 +199,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
         if not isinstance(v, (int, np.integer)) or v < 1:
             raise ValueError(f"stop_after[{k!r}] must be a positive integer, got {v!r}")
     n = x0.size
+    use_jit = accelerate.resolve(integrator) == "jit" and method == "DOP853" and not sensitivity \
+        and not detect_grazing
 
     # sensitivity seeds
     S = None
@@ -208,6 +223,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
     while True:
         rhs = system.closed_loop(mode)
         outgoing = system.outgoing(mode)
+        jit = accelerate.segment_functions(rhs, outgoing) if use_jit else None
 
         # --- masking and immediate firing at the segment start
         fire_now = None
@@ -218,7 +234,7 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             start = s0
             if abs(s0) <= zero_tol:
                 # right after a crossing passed over (disabled) the guard heads the way it crossed
-                head = crossed.get(tr.name) or _heading(system, tr, rhs, t, x, s0)
+                head = crossed.get(tr.name) or _heading(system, tr, rhs, t, x, s0, jit)
                 on_firing_side = (tr.direction == -1 and head < 0) or (tr.direction == 1 and head > 0)
                 if tr.fire_on_entry and on_firing_side and (tr.enabled is None or tr.enabled(t, x)):
                     fire_now = fire_now or tr
@@ -254,12 +270,19 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
                 sensitivity_error_control = baseline.active()
             tol_a = atol if S is None or sensitivity_error_control else np.concatenate(
                 [np.broadcast_to(np.asarray(atol, float), (n,)), np.full(n * k, 1e30)])
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", np.exceptions.ComplexWarning if hasattr(np, "exceptions")
-                                      else np.ComplexWarning)
-                sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards + rates, dense_output=True,
-                                rtol=rtol, atol=tol_a, max_step=max_step)
-            segments.append(Segment(mode, sol.t, sol.y[:n], sol.sol, n))
+            if jit is not None:
+                from .dop853 import integrate
+                sol = integrate(jit[0], jit[1], jit[2], (t, t1), y0, rtol=rtol, atol=tol_a, max_step=max_step,
+                                g0=[gd.start_value for gd in guards], direction=[gd.direction for gd in guards],
+                                entry=jit[3])
+            else:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", np.exceptions.ComplexWarning if hasattr(np, "exceptions")
+                                          else np.ComplexWarning)
+                    sol = solve_ivp(fun, (t, t1), y0, method=method, events=guards + rates, dense_output=True,
+                                    rtol=rtol, atol=tol_a, max_step=max_step)
+            segments.append(Segment(mode, sol.t, sol.y[:n], sol.sol, n,
+                                    integrator="jit" if jit is not None else "scipy"))
             if sol.status == -1:
                 status, message = "integration_failed", sol.message
                 t, x = float(sol.t[-1]), sol.y[:n, -1]
@@ -287,7 +310,8 @@ def simulate(system: HybridSystem, x0, t_span, mode, *, max_events: int = 100, s
             if t_e != sol.t[-1]:   # a recovered crossing (cut there) or a root moved past the surface
                 keep = sol.t < t_e
                 segments[-1] = Segment(mode, np.append(sol.t[keep], t_e),
-                                       np.column_stack([sol.y[:n, keep], y_e[:n]]), sol.sol, n)
+                                       np.column_stack([sol.y[:n, keep], y_e[:n]]), sol.sol, n,
+                                       integrator=segments[-1].integrator)
             x_minus = y_e[:n].copy()
             phi_minus = y_e[n:].reshape(n, k) if S is not None else None
             t_e = float(t_e)

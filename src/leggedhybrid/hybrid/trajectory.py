@@ -18,6 +18,7 @@ class Segment:
     sol: object = None       # scipy OdeSolution over [t[0], t[-1]] (state and sensitivity)
     n: int = 0
     transform: object = None  # optional map applied to states read from this segment
+    integrator: str = "scipy"  # which integrator ran it ("scipy" or "jit", see hybrid/accelerate.py)
 
     @property
     def t_start(self) -> float:
@@ -147,7 +148,7 @@ class HybridTrajectory:
         for s in self.segments:
             f = m(s.mode)
             xs = s.x if f is None else np.column_stack([f(c) for c in s.x.T])
-            segs.append(Segment(s.mode, s.t, xs, s.sol, s.n, f))
+            segs.append(Segment(s.mode, s.t, xs, s.sol, s.n, f, s.integrator))
         evs = [Event(e.t, e.transition, e.source, e.target, apply(m(e.source), e.x_minus),
                      apply(m(e.target), e.x_plus), e.impulse, e.grazing, dict(e.info)) for e in self.events]
         return HybridTrajectory(segs, evs, self.status, self.final_time, apply(m(self.final_mode), self.final_state),

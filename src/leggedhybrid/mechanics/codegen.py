@@ -246,6 +246,7 @@ def _trusted(path: Path, key: bytes) -> str | None:
 def _execute(body: str, filename: str) -> dict:
     namespace: dict = {"__name__": "leggedhybrid_generated"}
     exec(compile(body, filename, "exec"), namespace)  # noqa: S102 - signed, self-written code
+    namespace["__source__"] = body        # the text, for the optional numba build (mechanics/jit.py)
     return namespace
 
 

@@ -118,6 +118,11 @@ class CompiledModel:
         self.map_names = list(model.maps)
         self._mode_code: dict = {}
 
+    @property
+    def source(self) -> str:
+        """The generated module's text (what :mod:`~leggedhybrid.mechanics.jit` compiles)."""
+        return self._ns["__source__"]
+
     def mode_code(self, rows, dependent, framed: bool = False) -> dict:
         """Generated chart dynamics of a contact mode (:mod:`~leggedhybrid.mechanics.modecode`):
         ``{"affine": f(q, qd[, frame], p), "rhs": f(q, qd, u[, frame], p)}``, from the cache when possible."""
@@ -136,7 +141,8 @@ class CompiledModel:
             ns, _ = codegen.load_or_build(f"{model.name}-mode-{len(key[1])}",
                                           f"{model.fingerprint()}|{tag}|{framed}|{modecode.MODECODE_VERSION}", build)
             self._mode_code[key] = {"affine": ns["affine"], "rhs": ns["rhs"],
-                                    "rhs_real": ns["_real"]["rhs"], "rhs_complex": ns["_complex"]["rhs"]}
+                                    "rhs_real": ns["_real"]["rhs"], "rhs_complex": ns["_complex"]["rhs"],
+                                    "source": ns["__source__"]}
         return self._mode_code[key]
 
     # Each method takes the parameter vector p explicitly: one compiled model

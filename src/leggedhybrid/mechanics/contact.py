@@ -343,9 +343,7 @@ class ModeDynamics:
         def build():
             code = self._generated()[-1]
             real, cplx = code["rhs_real"], code["rhs_complex"]
-            tail = [0.0] * self.compiled.m + ([] if self.frame is None else
-                                              np.asarray(self.frame, dtype=float).ravel().tolist())
-            tail += np.asarray(self.p, dtype=float).tolist()
+            tail = self.rhs_constants().tolist()
 
             def g(t, x):
                 if x.dtype.kind == "c":
@@ -356,7 +354,14 @@ class ModeDynamics:
 
         def f(t, x):       # the code is built (or read from the cache) on first use
             return (impl[0] if impl else build())(t, x)
+        f.dynamics = self  # for the compiled integrator (hybrid/accelerate.py)
         return f
+
+    def rhs_constants(self) -> np.ndarray:
+        """The arguments after the state of the generated ``rhs``: zero inputs, the frame, p."""
+        tail = [0.0] * self.compiled.m + ([] if self.frame is None else
+                                          np.asarray(self.frame, dtype=float).ravel().tolist())
+        return np.array(tail + np.asarray(self.p, dtype=float).tolist())
 
     def vector_field(self, x, u=None):
         """x' = (q', q'') of this mode (fixed coordinates stay fixed)."""

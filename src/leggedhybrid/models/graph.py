@@ -135,7 +135,9 @@ def _normal_force(robot, mode, points):
     dyn = robot.dynamics(mode)
     rows = [dyn.row(k, 1) for k in points]
     n = robot.n
-    return lambda t, x, u: np.sum(dyn.contact_forces(x[:n], x[n:], u)[rows])
+    guard = lambda t, x, u: np.sum(dyn.contact_forces(x[:n], x[n:], u)[rows])   # noqa: E731
+    guard.jit = ("normal_force", dyn, tuple(rows))      # what hybrid/accelerate.py compiles
+    return guard
 
 
 def _zmp_inside(robot, mode, edge, other):
@@ -154,7 +156,9 @@ def _zmp_inside(robot, mode, edge, other):
 
 
 def _height(robot, point):
-    return lambda t, x, u: robot.height(point, x)
+    guard = lambda t, x, u: robot.height(point, x)     # noqa: E731
+    guard.jit = ("height", robot, point)
+    return guard
 
 
 def _riser_guard(robot, point, edge):
