@@ -62,6 +62,22 @@ def passive_step(repeat: int = 20):
     ours, base = statistics.median(times[False]), statistics.median(times[True])
     print(f"  {'passive compass-gait step (per step)':<44s} ours {ours * 1e3:9.3f} ms baseline {base * 1e3:9.3f} ms"
           f" ratio {base / ours:6.2f}x   max |x+ diff| {np.max(np.abs(a.events[-1].x_plus - b.events[-1].x_plus)):.1e}")
+    from leggedhybrid.mechanics import jit
+    if not jit.available():
+        print("  passive step, integrator='jit': skipped, numba is not importable (pip install 'leggedhybrid[jit]')")
+        return
+    c = lh.simulate(sysm, x0, (0, 10), "stance_ref", stop_after={"touchdown:foot2@stance_ref": 1},
+                    rtol=1e-10, atol=1e-12, integrator="jit")       # compiles
+    tj = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        lh.simulate(sysm, x0, (0, 10), "stance_ref", stop_after={"touchdown:foot2@stance_ref": 1},
+                    rtol=1e-10, atol=1e-12, integrator="jit")
+        tj.append(time.perf_counter() - t)
+    jt = statistics.median(tj)
+    print(f"  {'passive step, integrator=jit (numba)':<44s} ours {jt * 1e3:9.3f} ms baseline {base * 1e3:9.3f} ms"
+          f" ratio {base / jt:6.2f}x   max |x+ diff| {np.max(np.abs(c.events[-1].x_plus - b.events[-1].x_plus)):.1e}"
+          f" (vs the scipy path {np.max(np.abs(c.events[-1].x_plus - a.events[-1].x_plus)):.1e})")
 
 
 def plan_one_gait():

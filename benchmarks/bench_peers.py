@@ -171,9 +171,9 @@ class DrakeStep:
         return max(0.0, float(np.median(diffs)))
 
 
-def _lib_step(sysm, x0, rtol=1e-10, atol=1e-12):
+def _lib_step(sysm, x0, rtol=1e-10, atol=1e-12, integrator="scipy"):
     return lh.simulate(sysm, x0, (0, 10), "stance_ref", stop_after={"touchdown:foot2@stance_ref": 1},
-                       rtol=rtol, atol=atol)
+                       rtol=rtol, atol=atol, integrator=integrator)
 
 
 def _counted(sysm):
@@ -241,9 +241,15 @@ def bench_drake(repeat: int = 15):
     # timing, alternating
     x0 = robot.stance_state(*z)
     d0 = lib_to_drake(x0)
+    from leggedhybrid.mechanics import jit
+    has_jit = jit.available()
     drake.run(d0, p)
     _lib_step(sysm, x0)                       # warm both up
-    t_drake, t_ours, t_tight = [], [], []
+    if has_jit:
+        t = time.perf_counter()
+        _lib_step(sysm, x0, integrator="jit")
+        t_compile = time.perf_counter() - t
+    t_drake, t_ours, t_tight, t_jit, t_jit_tight = [], [], [], [], []
     for _ in range(repeat):
         r = drake.run(d0, p)
         t_drake.append(r["time"])
@@ -253,6 +259,13 @@ def bench_drake(repeat: int = 15):
         t = time.perf_counter()
         _lib_step(sysm, x0, *TIGHT)
         t_tight.append(time.perf_counter() - t)
+        if has_jit:
+            t = time.perf_counter()
+            traj_jit = _lib_step(sysm, x0, integrator="jit")
+            t_jit.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            _lib_step(sysm, x0, *TIGHT, integrator="jit")
+            t_jit_tight.append(time.perf_counter() - t)
     per_step = drake.monitor_overhead(d0, p)
     mon = per_step * r["monitor_calls"]
     md, mo, mt = np.median(t_drake), np.median(t_ours), np.median(t_tight)
@@ -264,6 +277,16 @@ def bench_drake(repeat: int = 15):
           f"without its Python stop monitor, ~{mon * 1e3:.2f} ms for {r['monitor_calls']} calls: {(md - mon) / mo:.2f}x)")
     print(f"  {f'ours at Drake accuracy, rtol {TIGHT[0]:g}, atol {TIGHT[1]:g}':<46s} median {mt * 1e3:8.3f} ms  "
           f"ratio Drake / ours {md / mt:.2f}x (without the monitor {(md - mon) / mt:.2f}x)")
+    if has_jit:
+        mj, mjt = np.median(t_jit), np.median(t_jit_tight)
+        same = np.abs(traj_jit.x - traj.x).max()
+        label = 'ours, integrator="jit" (numba DOP853)'
+        print(f"  {label:<46s} median {mj * 1e3:8.3f} ms  "
+              f"(min {min(t_jit) * 1e3:.3f}); ratio Drake / ours {md / mj:.2f}x (without the monitor "
+              f"{(md - mon) / mj:.2f}x); end state vs scipy's path {same:.1e}; compiled once in {t_compile:.1f} s")
+        print(f"  {'ours, jit, at Drake accuracy':<46s} median {mjt * 1e3:8.3f} ms  ratio Drake / ours {md / mjt:.2f}x")
+    else:
+        print("  ours, integrator='jit': skipped, numba is not importable (pip install 'leggedhybrid[jit]')")
 
     # work done
     sys_count = robot.hybrid_system()

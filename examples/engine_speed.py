@@ -5,7 +5,8 @@ Prints, for the compass gait of Sobotka 2.3.1 and 3.3:
 * the generated chart dynamics of both stance modes against the KKT solve (2.15):
   largest difference in q'' and in the contact forces at random states;
 * one passive step at slope 0.0525 rad with the fused right-hand side and with the KKT path:
-  time per step and the difference in the post-impact state;
+  time per step and the difference in the post-impact state; and with the compiled
+  integrator (``integrator="jit"``, numba) when numba is installed;
 * one planned gait (A, omega) = (0.4, 4): collocation + one Newton step on the Poincaré map
   against collocation + shooting + a separate DP (the previous pipeline): time, max |lambda|
   and the largest difference in the planned parameters;
@@ -61,6 +62,25 @@ def passive_step(repeat: int = 10):
     (t_new, x_new), (t_old, x_old) = out[False], out[True]
     print(f"  passive step: {t_new * 1e3:.2f} ms (generated) vs {t_old * 1e3:.2f} ms (KKT), "
           f"ratio {t_old / t_new:.2f}x; max |d x+| = {np.max(np.abs(x_new - x_old)):.1e}")
+    from leggedhybrid.mechanics import jit
+    if not jit.available():
+        print("  compiled integrator: numba is not installed (pip install 'leggedhybrid[jit]')")
+        return
+    robot = lh.models.compass_gait(slope=0.0525)
+    system = robot.hybrid_system()
+    x0 = robot.stance_state(*z)
+    run = lambda: lh.simulate(system, x0, (0, 10), "stance_ref", integrator="jit",  # noqa: E731
+                              stop_after={"touchdown:foot2@stance_ref": 1}, rtol=1e-10, atol=1e-12)
+    t = time.perf_counter()
+    traj = run()
+    t_compile = time.perf_counter() - t
+    t = time.perf_counter()
+    for _ in range(repeat):
+        run()
+    t_jit = (time.perf_counter() - t) / repeat
+    print(f"  passive step, integrator='jit': {t_jit * 1e3:.2f} ms (compiled once in {t_compile:.1f} s), "
+          f"{t_new / t_jit:.1f}x the generated scipy path; max |d x+| against it "
+          f"{np.max(np.abs(traj.events[-1].x_plus - x_new)):.1e}; segments {[s.integrator for s in traj.segments]}")
 
 
 def planned_gait():

@@ -400,7 +400,8 @@ def boxed_slsqp(problem: GaitProblem, x0, *, feasibility_only: bool = False, rad
         else:
             r /= 2
         if log is not None:
-            log.append({"step": k, "accepted": bool(ok), "radius": r, "violation": v, "objective": J})
+            log.append({"step": k, "accepted": bool(ok), "radius": r, "violation": v, "objective": J,
+                        "candidate_violation": vn, "candidate_objective": Jn})
         if bar is not None:
             bar.set_postfix_str(f"J={J:.5g} viol={v:.1e} r={r:.1e}")
             bar.update()
