@@ -49,6 +49,8 @@ def gains(name, quick, out):
     for key, style in (("fixed", "b--"), ("momentum", "r-")):
         ax.axhline(s[key], color=style[0], ls=style[1:], label=f"HZD slope, {key} re-entry ({s[key]:.3f})")
     ax.axhline(1.0, color="0.6", lw=0.8)
+    from matplotlib.ticker import NullFormatter
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(r"tracking gain $K_P$ [s$^{-2}$] ($K_D = 2\sqrt{K_P}$)")
     ax.set_ylabel(r"largest Poincaré eigenvalue $|\lambda|$")
     ax.set_title(f"{name}: the high-gain limit is the momentum re-entry")
