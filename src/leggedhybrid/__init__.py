@@ -10,11 +10,11 @@ from .hybrid import HybridSystem, HybridTrajectory, simulate
 
 __version__ = "0.1.0"
 
-_LAZY = ("viz", "studies", "planning")
+_LAZY = ("viz", "studies", "planning", "transverse")
 
 
 def __getattr__(name):
-    """``lh.viz``, ``lh.studies`` and ``lh.planning`` load on first use (viz imports matplotlib)."""
+    """``lh.viz``, ``lh.studies``, ``lh.planning`` and ``lh.transverse`` load on first use (viz imports matplotlib)."""
     if name in _LAZY:
         import importlib
         return importlib.import_module(f"{__name__}.{name}")

@@ -39,8 +39,8 @@ from scipy.integrate import solve_ivp
 from ..planning.vhc.hzd import HZDPhase, solve_hzd
 from . import semiquad as sq
 
-__all__ = ["REENTRY", "return_map", "return_slope", "full_model_map", "full_model_eigenvalues", "gain_study",
-           "GainRow"]
+__all__ = ["REENTRY", "full_system", "return_map", "return_slope", "full_model_map", "full_model_monodromy",
+           "full_model_eigenvalues", "gain_study", "GainRow"]
 
 REENTRY = ("fixed", "stretched", "momentum")
 
@@ -112,39 +112,61 @@ def return_slope(gait, *, reentry: str = "fixed", h: float = 1e-6, robot=None) -
     return (f(gait.theta_dot0 + h) - f(gait.theta_dot0 - h)) / (2 * h)
 
 
-def full_model_map(gait, Kp: float, Kd: float, *, robot=None, rtol: float = 1e-10, atol: float = 1e-12,
-                   torque_limit=None):
-    """x+ -> x+ after the next 4-1 touchdown of the full 10-state model under :func:`~leggedhybrid.studies.semiquad.vhc_controller`."""
-    from ..hybrid import simulate
+def full_system(gait, controller=None, *, Kp: float = 400.0, Kd: float = 40.0, robot=None, torque_limit=None):
+    """``(system, nominal)``: the four-phase hybrid system of the full 10-state model (Hareide ch. 7) of a
+    gait, under ``controller`` (default :func:`~leggedhybrid.studies.semiquad.vhc_controller` with Kp, Kd)."""
     robot = robot or sq._robot()
     sol = sq.nominal(gait, robot)
     model = sq._minimal(robot)
-    ctrl = sq.vhc_controller(sol, robot, Kp, Kd, torque_limit)
+    ctrl = controller if controller is not None else sq.vhc_controller(sol, robot, Kp, Kd, torque_limit)
 
     def f(t, x, u):
         return np.concatenate([x[5:], np.linalg.solve(model.mass_matrix(x[:5]), model.B @ u - model.bias(x[:5], x[5:]))])
-    system = sq.gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f)
-
-    def F(x0):
-        traj = simulate(system, x0, (0.0, 3.0 * sol.T + 1.0), "phase1", stop_after={"touchdown41": 1},
-                        max_events=16, rtol=rtol, atol=atol)
-        ev = [e for e in traj.events if e.transition == "touchdown41"]
-        if not ev:
-            raise RuntimeError(f"{gait.name}: no 4-1 touchdown: {traj.status} ({traj.message})")
-        return ev[-1].x_plus
-    return F, sq.initial_state(sol)
+    return sq.gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f), sol
 
 
-def full_model_eigenvalues(gait, Kp: float, Kd: float, *, eps: float = 1e-6, robot=None, rtol: float = 1e-10):
-    """Eigenvalues of DP of :func:`full_model_map` at the gait (central differences, 20 cycles), largest first,
-    and the fixed-point residual |P(x*) - x*|."""
-    F, x0 = full_model_map(gait, Kp, Kd, robot=robot, rtol=rtol)
+def _return(system, sol, x0, rtol, atol, sensitivity=False):
+    from ..hybrid import simulate
+    traj = simulate(system, x0, (0.0, 3.0 * sol.T + 1.0), "phase1", stop_after={"touchdown41": 1},
+                    max_events=16, rtol=rtol, atol=atol, sensitivity=sensitivity)
+    ev = [e for e in traj.events if e.transition == "touchdown41"]
+    if not ev:
+        raise RuntimeError(f"no 4-1 touchdown: {traj.status} ({traj.message})")
+    return ev[-1]
+
+
+def full_model_map(gait, Kp: float, Kd: float, *, robot=None, rtol: float = 1e-10, atol: float = 1e-12,
+                   torque_limit=None):
+    """``(F, x*)``: F(x+) = x+ after the next 4-1 touchdown of the full 10-state model under
+    :func:`~leggedhybrid.studies.semiquad.vhc_controller` (PFL making y'' = -Kp y - Kd y'), x* the gait's start."""
+    system, sol = full_system(gait, Kp=Kp, Kd=Kd, robot=robot, torque_limit=torque_limit)
+    return (lambda x0: _return(system, sol, x0, rtol, atol).x_plus), sq.initial_state(sol)
+
+
+def full_model_monodromy(gait, Kp: float, Kd: float, *, method: str = "sensitivity", eps: float = 1e-6,
+                         robot=None, rtol: float = 1e-11, atol: float = 1e-12):
+    """``(DP, |P(x*) - x*|)``: the Jacobian of :func:`full_model_map` at the gait's start, by trajectory
+    sensitivities with saltation matrices (Sobotka (4.10); one run) or by central differences (20 runs)."""
+    if method not in ("sensitivity", "central"):
+        raise ValueError(f"method must be 'sensitivity' or 'central', got {method!r}")
+    system, sol = full_system(gait, Kp=Kp, Kd=Kd, robot=robot)
+    x0 = sq.initial_state(sol)
+    if method == "sensitivity":
+        ev = _return(system, sol, x0, rtol, atol, sensitivity=True)
+        return np.real(ev.dx_plus), float(np.max(np.abs(ev.x_plus - x0)))
+    F = lambda z: _return(system, sol, z, rtol, atol).x_plus          # noqa: E731
     res = float(np.max(np.abs(F(x0) - x0)))
     DP = np.zeros((x0.size, x0.size))
     for j in range(x0.size):
         e = np.zeros(x0.size)
         e[j] = eps
         DP[:, j] = (F(x0 + e) - F(x0 - e)) / (2 * eps)
+    return DP, res
+
+
+def full_model_eigenvalues(gait, Kp: float, Kd: float, *, method: str = "sensitivity", robot=None, **kw):
+    """Eigenvalues of :func:`full_model_monodromy`, largest first, and the fixed-point residual."""
+    DP, res = full_model_monodromy(gait, Kp, Kd, method=method, robot=robot, **kw)
     ev = np.linalg.eigvals(DP)
     return ev[np.argsort(-np.abs(ev))], res
 
