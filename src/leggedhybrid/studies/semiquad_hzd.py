@@ -143,13 +143,15 @@ def full_model_map(gait, Kp: float, Kd: float, *, robot=None, rtol: float = 1e-1
     return (lambda x0: _return(system, sol, x0, rtol, atol).x_plus), sq.initial_state(sol)
 
 
-def full_model_monodromy(gait, Kp: float, Kd: float, *, method: str = "sensitivity", eps: float = 1e-6,
-                         robot=None, rtol: float = 1e-11, atol: float = 1e-12):
+def full_model_monodromy(gait, Kp: float = 400.0, Kd: float = 40.0, *, controller=None, method: str = "sensitivity",
+                         eps: float = 1e-6, robot=None, rtol: float = 1e-11, atol: float = 1e-12):
     """``(DP, |P(x*) - x*|)``: the Jacobian of :func:`full_model_map` at the gait's start, by trajectory
-    sensitivities with saltation matrices (Sobotka (4.10); one run) or by central differences (20 runs)."""
+    sensitivities with saltation matrices (Sobotka (4.10); one run) or by central differences (20 runs).
+    ``controller`` replaces the tracker (Kp, Kd); a controller that is not complex-step safe (a saturated
+    or table-driven one) needs ``method="central"``."""
     if method not in ("sensitivity", "central"):
         raise ValueError(f"method must be 'sensitivity' or 'central', got {method!r}")
-    system, sol = full_system(gait, Kp=Kp, Kd=Kd, robot=robot)
+    system, sol = full_system(gait, controller, Kp=Kp, Kd=Kd, robot=robot)
     x0 = sq.initial_state(sol)
     if method == "sensitivity":
         ev = _return(system, sol, x0, rtol, atol, sensitivity=True)
@@ -164,7 +166,8 @@ def full_model_monodromy(gait, Kp: float, Kd: float, *, method: str = "sensitivi
     return DP, res
 
 
-def full_model_eigenvalues(gait, Kp: float, Kd: float, *, method: str = "sensitivity", robot=None, **kw):
+def full_model_eigenvalues(gait, Kp: float = 400.0, Kd: float = 40.0, *, method: str = "sensitivity", robot=None,
+                           **kw):
     """Eigenvalues of :func:`full_model_monodromy`, largest first, and the fixed-point residual."""
     DP, res = full_model_monodromy(gait, Kp, Kd, method=method, robot=robot, **kw)
     ev = np.linalg.eigvals(DP)

@@ -77,3 +77,78 @@ def compare_linear_nonlinear(gait, *, delta_theta_dot: float = 0.01, v=None, pha
         xp = T.jump(k) @ lin.y[:, -1]
     assert xp.shape == (d,)
     return out
+
+
+CONTROLLERS = ("none", "place", "lqr", "riccati", "sdp")
+
+
+def gain(T: TransverseGait, controller: str, *, samples: int = 101, degree: int = 5, sdp_samples: int = 30, tab=None):
+    """The transverse gain of ``controller`` (one of :data:`CONTROLLERS` but "none") and its tabulation."""
+    from ..transverse import Tabulated, periodic_riccati, pointwise_lqr, pole_placement, sdp_riccati
+    if controller not in CONTROLLERS or controller == "none":
+        raise ValueError(f"controller must be one of {CONTROLLERS[1:]}, got {controller!r}")
+    tab = tab or Tabulated(T, samples)
+    if controller == "place":
+        return pole_placement(tab), tab
+    if controller == "lqr":
+        return pointwise_lqr(tab), tab
+    if controller == "riccati":
+        return periodic_riccati(tab), tab
+    return sdp_riccati(tab, degree=degree, samples=sdp_samples), tab
+
+
+def stabilize(gait, controller: str = "riccati", *, cycles: int = 10, delta_theta_dot: float = 0.05,
+              limit: float = 40.0, Kp: float = 400.0, Kd: float = 40.0, robot=None, eigenvalues: bool = True) -> dict:
+    """Hareide ch. 9-10 for one gait: the tracker's Poincaré eigenvalues (Kp, Kd; the "open loop" of the
+    transverse controllers), the closed loop's with ``controller`` (full model, central differences), and
+    ``cycles`` cycles from theta_0' + ``delta_theta_dot`` with the section error max |x_k - x*| per cycle.
+    A run that falls is reported by its ``status``, not raised."""
+    import time
+    from ..hybrid import simulate
+    from ..transverse import TransverseController
+    from .semiquad_hzd import full_model_eigenvalues
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    if not isinstance(cycles, (int, np.integer)) or cycles < 1:
+        raise ValueError(f"cycles must be a positive integer, got {cycles!r}")
+    robot = robot or sq._robot()
+    t0 = time.perf_counter()
+    out = {"gait": gait.name, "controller": controller, "cycles": int(cycles), "delta_theta_dot": float(delta_theta_dot)}
+    if eigenvalues:
+        ev, _ = full_model_eigenvalues(gait, Kp, Kd, robot=robot)
+        out["open_loop_max_abs_eigenvalue"] = float(np.max(np.abs(ev)))
+    T = transverse_gait(gait, robot)
+    if controller == "none":
+        system, sol = full_system(gait, Kp=Kp, Kd=Kd, robot=robot, torque_limit=limit)
+        ctrl = None
+    else:
+        G, tab = gain(T, controller)
+        ctrl = TransverseController(T, G, limit=limit)
+        system, sol = full_system(gait, ctrl, robot=robot)
+        out["gain_info"] = G.info
+        out["linear_max_abs_eigenvalue"] = float(np.max(np.abs(np.linalg.eigvals(tab.monodromy(G)))))
+    if eigenvalues:
+        t1 = time.perf_counter()
+        if ctrl is None:
+            cl = ev
+        else:
+            cl, _ = full_model_eigenvalues(gait, controller=ctrl, method="central", rtol=1e-10, robot=robot)
+        out["closed_loop_eigenvalues"] = [[float(z.real), float(z.imag)] for z in cl]
+        out["closed_loop_max_abs_eigenvalue"] = float(np.max(np.abs(cl)))
+        out["poincare_wall_time"] = time.perf_counter() - t1
+    x_star = sq.initial_state(sol)
+    x0 = sq.initial_state(sol, delta_theta_dot)
+    traj = simulate(system, x0, (0.0, 3.0 * cycles * sol.T + 1.0), "phase1", stop_after={"touchdown41": int(cycles)},
+                    max_events=12 * cycles + 4, rtol=1e-10, atol=1e-12)
+    sec = [e for e in traj.events if e.transition == "touchdown41"]
+    out["section_errors"] = [float(np.max(np.abs(e.x_plus - x_star))) for e in sec]
+    out["cycles_completed"] = len(sec)
+    out["status"], out["message"] = traj.status, traj.message
+    peak = 0.0
+    for s in traj.segments:
+        law = ctrl if ctrl is not None else system.controller
+        for j in range(0, s.x.shape[1], max(1, s.x.shape[1] // 40)):
+            peak = max(peak, float(np.max(np.abs(law(s.t[j], np.real(s.x[:, j]), s.mode)))))
+    out["peak_torque"] = peak
+    out["wall_time"] = time.perf_counter() - t0
+    return out

@@ -1,0 +1,104 @@
+"""Controllers on the transverse system (Hareide ch. 9): Riccati solutions checked on their equations, and the
+full nonlinear closed loop's Poincaré eigenvalues."""
+import numpy as np
+import pytest
+
+from leggedhybrid.studies import semiquad as sq
+from leggedhybrid.studies import semiquad_hzd as hz
+from leggedhybrid.studies import semiquad_transverse as st
+from leggedhybrid.transverse import TransverseController
+from leggedhybrid.transverse.riccati import Tabulated, periodic_riccati, pointwise_lqr, pole_placement
+
+
+@pytest.fixture(scope="module")
+def setup():
+    gaits = sq.load_gaits()
+    g = next((g for g in gaits if g.objective == "energy" and g.step_length_name == "medium"), gaits[0])
+    T = st.transverse_gait(g)
+    tab = Tabulated(T, 101)
+    return g, T, tab, periodic_riccati(tab)
+
+
+def test_periodic_riccati_solves_its_equation_and_jumps(setup):
+    g, T, tab, G = setup
+    d = tab.dim
+    for k, (ts, P) in enumerate(G.P):
+        # -P' = A^T P + P A - P B B^T P + I in the interior (central differences of the dense solution)
+        Pt = G.P_dense[k]
+        for t in ts[[20, 50, 80]]:
+            h = 1e-6
+            dP = (Pt(t + h) - Pt(t - h)) / (2 * h)
+            A, B = tab(k, t)
+            P0 = Pt(t)
+            res = dP + A.T @ P0 + P0 @ A - P0 @ B @ B.T @ P0 + np.eye(d)
+            assert np.max(np.abs(res)) < 1e-5 * max(1.0, np.max(np.abs(P0))), (k, t)
+        nxt = G.P[(k + 1) % len(G.P)][1][0]
+        np.testing.assert_allclose(P[-1], tab.J[k].T @ nxt @ tab.J[k], rtol=1e-6, atol=1e-6 * np.max(np.abs(P[-1])))
+        assert np.min(np.linalg.eigvalsh(P[0])) > 0                   # positive definite
+    assert np.max(np.abs(np.linalg.eigvals(tab.monodromy(G)))) < 1     # the linear hybrid loop is stable
+
+
+def test_pole_placement_and_pointwise_lqr_do_what_they_say(setup):
+    g, T, tab, _ = setup
+    G = pole_placement(tab)
+    A, B = tab(0, 0.0)
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(A + B @ G(0, 0.0)).real), np.linspace(-10, -6, tab.dim),
+                               atol=1e-5)
+    L = pointwise_lqr(tab)
+    from scipy.linalg import solve_continuous_are
+    A, B = tab(1, tab.t[1][30])
+    P = solve_continuous_are(A + 1e-6 * np.eye(tab.dim), B, np.eye(tab.dim), np.eye(tab.m))
+    np.testing.assert_allclose(L(1, tab.t[1][30]), -B.T @ P, rtol=1e-8, atol=1e-8)
+    with pytest.raises(ValueError, match="poles must hold"):
+        pole_placement(tab, [-1.0, -2.0])
+    with pytest.raises(ValueError, match="Q must be"):
+        periodic_riccati(tab, Q=-np.eye(tab.dim))
+
+
+def test_riccati_controller_stabilises_the_full_nonlinear_gait_within_the_torque_limit(setup):
+    """The tracker Kp = 400, Kd = 40 alone: max |lambda| > 1 (Hareide ch. 7, x1.8 per cycle); with the periodic
+    Riccati controller through (92), saturated at 40 N m, the full 10-state Poincaré map has max |lambda| < 1,
+    as the linear hybrid monodromy predicts."""
+    g, T, tab, G = setup
+    tracker = np.max(np.abs(hz.full_model_eigenvalues(g, 400.0, 40.0)[0]))
+    ctrl = TransverseController(T, G, limit=40.0)
+    ev, res = hz.full_model_eigenvalues(g, controller=ctrl, method="central", rtol=1e-10)
+    lin = np.max(np.abs(np.linalg.eigvals(tab.monodromy(G))))
+    assert res < 1e-8
+    assert tracker > 1.0 or g.name != "2-energy-medium"
+    assert np.max(np.abs(ev)) < 1.0
+    assert abs(np.max(np.abs(ev)) - lin) < 0.02 * lin
+    # saturation: no command beyond the limit at perturbed states
+    rng = np.random.default_rng(2)
+    p = T.phases[1]
+    for _ in range(20):
+        th, thd, _ = p.nominal(rng.uniform(0, p.orbit()[0]))
+        x = p.state(th, thd + rng.normal(0, 0.5), rng.normal(0, 0.1, 4), rng.normal(0, 1.0, 4))
+        assert np.max(np.abs(ctrl(0.0, x, "phase2"))) <= 40.0 + 1e-12
+
+
+def test_sdp_solution_lies_below_the_periodic_riccati_solution(setup):
+    """Proposition 1 (133): every solution of the Riccati inequality is <= the stabilising H+; the SDP's
+    optimum is one, so H_{M,N}(t) - P(t) is negative semidefinite (up to the solver's tolerance)."""
+    from leggedhybrid.transverse import sdp_riccati
+    g, T, tab, G = setup
+    S = sdp_riccati(tab, degree=2, samples=12)
+    assert S.info["status"] in ("optimal", "optimal_inaccurate")
+    for (ts, H), (_, P) in zip(S.H, G.P):
+        for j in (0, 50, 100):
+            assert np.max(np.linalg.eigvalsh(H[j] - P[j])) < 1e-3 * np.max(np.abs(P[j])), j
+    with pytest.raises(ValueError, match="samples must be"):
+        sdp_riccati(tab, degree=4, samples=3)
+
+
+@pytest.mark.slow
+def test_sdp_approaches_the_riccati_solution_from_below_as_the_degree_grows(setup):
+    from leggedhybrid.transverse import sdp_riccati
+    g, T, tab, G = setup
+    trP = sum(np.trapezoid([np.trace(p) for p in P], ts) for ts, P in G.P)
+    tr = []
+    for M, N in ((2, 12), (3, 16), (5, 30)):
+        S = sdp_riccati(tab, degree=M, samples=N)
+        tr.append(sum(np.trapezoid([np.trace(h) for h in H], ts) for ts, H in S.H))
+    assert tr[0] < tr[1] < tr[2] <= trP * (1 + 1e-3), (tr, trP)
+    assert np.max(np.abs(np.linalg.eigvals(tab.monodromy(S)))) < 1.0          # M = 5 stabilises
