@@ -346,6 +346,43 @@ def test_every_shipped_gait_is_periodic_with_the_impact_and_within_limits(sq, sh
                                               rel=1e-9)
 
 
+def test_shipped_gaits_are_physical_by_an_independent_contact_force(sq, shipped):
+    """Friction cone |R_x| <= 0.8 R_y and R_y >= 0.1 m g over every phase, and every impact impulse in the
+    cone: the ground reaction from the KKT solve of the 7-DOF stance mode (2.13)-(2.15) under the gait's
+    torques, not the Newton-Euler wrench the optimiser constrains; the impulses from the impact law whose
+    momentum balance _check_physical_touchdown verifies."""
+    from leggedhybrid.studies.semiquad import FRICTION, NORMAL_MARGIN, nominal
+    dyn, chart = sq.dynamics("stance"), sq.chart("stance")
+    mg = sq.total_mass * sq.params["g"]
+    assert {r for r in dyn.row_labels} == {"stance_foot.x", "stance_foot.y"}
+    ix, iy = dyn.row("stance_foot", 0), dyn.row("stance_foot", 1)
+    for g in shipped:
+        sol = nominal(g)
+        worst_ratio, least_normal = 0.0, np.inf
+        for rec in sol.phases:
+            s = rec.solution
+            th = s.grid(121)
+            thd = s.direction * np.sqrt(np.maximum(s.Z(th), 0.0))
+            q, qd = rec.constraint.q(th), rec.constraint.dq(th) * thd
+            u = s.torques(th)
+            for k in range(th.size):
+                Q = chart.positions(q[:, k])
+                Qd = np.zeros(sq.n)
+                Qd[list(chart.free)] = qd[:, k]
+                aff = dyn._kkt(Q, Qd)
+                lam = aff.lam_a + aff.lam_b @ u[:, k]
+                worst_ratio = max(worst_ratio, abs(lam[ix]) / lam[iy])
+                least_normal = min(least_normal, lam[iy])
+        assert least_normal >= NORMAL_MARGIN * mg * (1 - 1e-6), (g.name, least_normal / mg)
+        assert worst_ratio <= FRICTION + 1e-6, (g.name, worst_ratio)
+        for rec, sign in ((sol.phases[1], +1), (sol.phases[3], -1)):
+            td = sq.touchdown(rec.q_minus, rec.qd_minus, sign, "physical")
+            for imp in (td.impulse, td.old_impulse):
+                if np.any(imp != 0):
+                    assert abs(imp[0]) <= FRICTION * imp[1] + 1e-9, (g.name, imp)
+        assert g.physical()["all"], (g.name, g.physical())
+
+
 def test_shipped_gaits_reload_exactly(tmp_path, shipped):
     from leggedhybrid import io
     g = shipped[0]

@@ -76,6 +76,7 @@ class CycleMetrics:
     theta_dot_after_impacts: np.ndarray = field(default_factory=lambda: np.zeros(0))
     invariance_residual: float = np.nan
     lowest_point: float = np.inf
+    impact_friction_ratio: float = 0.0    # max |Lambda_t| / Lambda_n over the impacts' impulses (both feet)
 
 
 def cycle_metrics(robot, mode: str, sol, *, swing_point: str, stance_point: str | None = None,
@@ -106,6 +107,12 @@ def cycle_metrics(robot, mode: str, sol, *, swing_point: str, stance_point: str 
     impacts = [r for r in recs if r.extra and r.solution.reached]
     land = np.array([float(np.linalg.norm(r.extra["landing_velocity"])) for r in impacts])
     imp = np.array([np.asarray(r.extra["impulse"]) for r in impacts]) if impacts else np.zeros((0, 2))
+    cone = 0.0
+    for r in impacts:
+        for key in ("impulse", "old_impulse"):
+            lt, ln = np.real(r.extra.get(key, np.zeros(2)))
+            if lt != 0 or ln != 0:
+                cone = max(cone, abs(lt) / ln if ln > 0 else np.inf)
     thd_after = np.array([float(r.qd_plus[theta_index]) for r in impacts])
     m = robot.total_mass
     g = robot.params.get("g", 9.81)
@@ -127,4 +134,4 @@ def cycle_metrics(robot, mode: str, sol, *, swing_point: str, stance_point: str 
     else:
         T, d, speed, cot, inv = np.inf, np.nan, 0.0, np.inf, np.inf
     return CycleMetrics(T, peak, clearance, minR, maxfr, E, d, speed, cot, float(speed / np.sqrt(g * leg_length)),
-                        land, imp, thd_after, inv, low)
+                        land, imp, thd_after, inv, low, cone)

@@ -62,15 +62,77 @@ def cmd_design(args) -> int:
     return 0 if res.feasible else 1
 
 
+def _gait(arg):
+    """A gait from a file (leggedhybrid.io) or a shipped gait's name, or a clear error."""
+    from .. import io
+    from ..studies.semiquad import SemiQuadGait, gait_by_name
+    path = Path(arg)
+    gait = io.load(path) if path.suffix in (".json", ".npz") and path.exists() else gait_by_name(arg)
+    if isinstance(gait, list):
+        raise ValueError(f"{arg} holds {len(gait)} gaits; pass one (or its name, e.g. {gait[0].name!r})")
+    if not isinstance(gait, SemiQuadGait):
+        raise ValueError(f"--gait {arg}: the file holds a {type(gait).__name__}, not a SemiQuad gait")
+    return gait
+
+
+def cmd_stabilize(args) -> int:
+    from ..studies.semiquad_transverse import stabilize
+    gait = _gait(args.gait)
+    r = stabilize(gait, args.controller, cycles=args.cycles, delta_theta_dot=args.delta_theta_dot)
+    errs = " ".join(f"{e:.2e}" for e in r["section_errors"])
+    emit(json_safe(r), args.json, [
+        f"gait {gait.name}, controller {args.controller}: tracker alone max|lambda| "
+        f"{r['open_loop_max_abs_eigenvalue']:.4f}, closed loop {r['closed_loop_max_abs_eigenvalue']:.4f}"
+        + (f" (linear prediction {r['linear_max_abs_eigenvalue']:.4f})" if "linear_max_abs_eigenvalue" in r else ""),
+        f"  {r['cycles_completed']}/{r['cycles']} cycles from theta'(0) + {args.delta_theta_dot:g}: status "
+        f"{r['status']}; section errors {errs}; peak torque {r['peak_torque']:.2f} N m ({r['wall_time']:.0f} s)",
+    ])
+    return 0
+
+
+def cmd_robustness(args) -> int:
+    from .. import io
+    from ..studies import semiquad_robustness as rb
+    gait = _gait(args.gait)
+    if args.cycles < 1:
+        raise ValueError(f"--cycles must be a positive integer, got {args.cycles}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    loop = rb.closed_loop(gait, args.controller)
+    result = {"gait": gait.name, "controller": args.controller, "study": args.study, "cycles": args.cycles}
+    lines = [f"gait {gait.name}, controller {args.controller}, study {args.study} ({args.cycles} cycles per run, "
+             f"torques saturated at 40 N m; survived: all cycles done, last section error < 1e-2)"]
+    runs = []
+    if args.study == "theta-dot":
+        for sign, key in ((+1, "delta_max_plus"), (-1, "delta_max_minus")):
+            m = rb.theta_dot_margin(loop, sign, cycles=args.cycles)
+            result[key] = m["delta_max"]
+            runs += m["runs"]
+        lines.append(f"  delta+max = {result['delta_max_plus']:+.3f} rad/s, delta-max = {result['delta_max_minus']:+.3f} rad/s")
+    elif args.study == "floor":
+        runs = rb.floor_study(loop, cycles=args.cycles)
+    else:
+        keys = {"configuration": ("theta", "q2+", "q3-", "q4+", "q5-"), "velocity": ("q2'",), "all": ("all",)}[args.study]
+        devs = {k: v for k, v in rb.THESIS_DEVIATIONS.items() if k.startswith(keys)}
+        runs = rb.deviation_study(loop, devs, cycles=args.cycles)
+    result["rows"] = [r.to_json() for r in runs]
+    result["wall_time_s"] = time.perf_counter() - t0
+    for r in runs:
+        errs = " ".join(f"{e:.1e}" for e in r.section_errors)
+        lines.append(f"  {r.label:22s} {'survived' if r.survived else 'failed  '} {r.status:18s} {errs}")
+    path = out / f"robustness_{gait.name}_{args.controller}_{args.study}.json"
+    path.write_text(json.dumps(json_safe(result), indent=1))
+    lines.append(f"  wrote {path} ({result['wall_time_s']:.0f} s)")
+    emit(json_safe(result), args.json, lines)
+    return 0
+
+
 def cmd_simulate(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from .. import io
-    from ..studies.semiquad import gait_by_name, simulate_gait, simulation_figures
-    path = Path(args.gait)
-    gait = io.load(path) if path.suffix in (".json", ".npz") and path.exists() else gait_by_name(args.gait)
-    if isinstance(gait, list):
-        raise ValueError(f"{args.gait} holds {len(gait)} gaits; pass one (or its name, e.g. {gait[0].name!r})")
+    from ..studies.semiquad import simulate_gait, simulation_figures
+    gait = _gait(args.gait)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     offsets = {}
@@ -103,13 +165,17 @@ def cmd_gaits(args) -> int:
     from ..studies.semiquad import gait_table, load_gaits
     gaits = load_gaits(args.file)
     rows = gait_table(gaits)
-    lines = [f"{'gait':20s} {'T_tot':>8s} {'speed':>8s} {'c_t':>8s} {'Froude':>8s} {'peak':>7s} {'residual':>9s} "
-             f"{'wall[s]':>8s}"]
+    from ..studies.semiquad import FRICTION, NORMAL_MARGIN
+    lines = [f"friction coefficient mu = {FRICTION:g}, normal-force margin {NORMAL_MARGIN:g} m g; "
+             "|Rx|/Ry: the largest friction ratio of the ground reaction, impact: of the impulses",
+             f"{'gait':20s} {'T_tot':>8s} {'speed':>8s} {'c_t':>8s} {'Froude':>8s} {'peak':>7s} {'|Rx|/Ry':>8s} "
+             f"{'impact':>7s} {'Ry/mg':>6s} {'residual':>9s} {'wall[s]':>8s}"]
     for r in rows:
         lines.append(f"{r['name']:20s} {r['T_tot']:8.4f} {r['speed']:8.5f} {r['cost_of_transport']:8.4f} "
-                     f"{r['froude']:8.5f} {r['peak_torque']:7.2f} {r['periodicity_residual']:9.1e} "
-                     f"{(r['wall_time_s'] or 0):8.0f}")
-    emit(json_safe({"gaits": rows}), args.json, lines)
+                     f"{r['froude']:8.5f} {r['peak_torque']:7.2f} {r['max_friction_ratio']:8.3f} "
+                     f"{r['impact_friction_ratio']:7.3f} {r['min_normal_force_over_weight']:6.3f} "
+                     f"{r['periodicity_residual']:9.1e} {(r['wall_time_s'] or 0):8.0f}")
+    emit(json_safe({"gaits": rows, "mu": FRICTION, "normal_margin": NORMAL_MARGIN}), args.json, lines)
     return 0
 
 
@@ -135,6 +201,31 @@ def register(sub):
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_design)
+
+    p = sqs.add_parser("stabilize", help="orbital stabilisation by transverse linearisation (Hareide ch. 8-9): "
+                                         "closed-loop Poincare eigenvalues and cycles from a perturbed start")
+    p.add_argument("--gait", required=True, help="a gait file (leggedhybrid.io) or a shipped gait's name")
+    p.add_argument("--controller", choices=["none", "place", "lqr", "riccati", "sdp"], default="riccati",
+                   help="none: the tracker Kp=400, Kd=40 alone; place: constant gain (9.2.1); lqr: pointwise "
+                        "CARE (9.2.2); riccati: periodic hybrid Riccati; sdp: Gusev's SDP (9.3) (default riccati)")
+    p.add_argument("--cycles", type=int, default=10, help="gait cycles to run (default 10)")
+    p.add_argument("--delta-theta-dot", type=float, default=0.05,
+                   help="error added to theta'(0) [rad/s] (default 0.05, Hareide 9.2)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_stabilize)
+
+    p = sqs.add_parser("robustness", help="robustness of a stabilised gait (Hareide ch. 10): errors on theta'(0), "
+                                          "the configuration, the velocities, all at once, floor height")
+    p.add_argument("--gait", required=True, help="a gait file (leggedhybrid.io) or a shipped gait's name")
+    p.add_argument("--controller", choices=["none", "place", "lqr", "riccati", "sdp"], default="riccati",
+                   help="the controller (default riccati; none: the tracker alone)")
+    p.add_argument("--study", choices=["theta-dot", "configuration", "velocity", "all", "floor"], required=True,
+                   help="theta-dot: bisection for delta+max, delta-max (10.2.1); configuration (10.2.2); "
+                        "velocity (10.2.3); all (10.2.4, delta_tot); floor (10.3)")
+    p.add_argument("--cycles", type=int, default=6, help="cycles per run (default 6)")
+    p.add_argument("--out", required=True, help="output folder (the table as JSON)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_robustness)
 
     p = sqs.add_parser("simulate", help="run the full 10-state model on a gait (Hareide chapter 7)")
     p.add_argument("--gait", required=True, help="a gait file (leggedhybrid.io) or a shipped gait's name, "

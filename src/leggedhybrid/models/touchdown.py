@@ -72,6 +72,7 @@ class Touchdown:
         if not 0.0 <= blend <= 1.0:
             raise ValueError(f"blend must lie in [0, 1], got {blend!r}")
         self.robot, self.model, self.blend = robot, model, float(blend)
+        self.ground_tol = 1e-6           # how far from the ground the landing point may be (a step: more)
         self.chart = robot.chart(mode)
         self.mode, self.point = self.chart.mode, point
         robot.compiled.point_index(point)
@@ -96,12 +97,13 @@ class Touchdown:
     def _point_velocity(self, J, i, qd):
         return J[2 * i: 2 * i + 2] @ qd
 
-    def __call__(self, q, qd, ground_tol: float = 1e-6) -> TouchdownResult:
+    def __call__(self, q, qd, ground_tol: float | None = None) -> TouchdownResult:
         """The touchdown at chart state (q, qd) (chart coordinates and rates).
 
-        The landing point must be on the ground (within ``ground_tol`` m): an impact in
-        mid-air is refused with a ValueError.
+        The landing point must be on the ground (within ``ground_tol`` m, default the
+        attribute ``ground_tol``, 1e-6): an impact in mid-air is refused with a ValueError.
         """
+        ground_tol = self.ground_tol if ground_tol is None else ground_tol
         q, qd = np.asarray(q), np.asarray(qd)
         r, chart = self.robot, self.chart
         x = chart.to_full(np.concatenate([q, qd]))
@@ -142,7 +144,8 @@ class Touchdown:
         """``transition(q, qd) -> (q+, qd+, info)`` for a :class:`~leggedhybrid.planning.vhc.HZDPhase` (virtual-constraint gaits)."""
         def f(q, qd):
             td = self(q, qd)
-            return td.q_new, td.qd_new, {"impulse": td.impulse, "landing_velocity": td.landing_velocity,
+            return td.q_new, td.qd_new, {"impulse": td.impulse, "old_impulse": td.old_impulse,
+                                         "landing_velocity": td.landing_velocity,
                                          "old_lifts": td.old_lifts, "participating": td.participating}
         return f
 

@@ -60,6 +60,10 @@ STEP_POSTURES = {
 THESIS_STEP_NAMES = {"small": "short", "medium": "medium", "long": "long"}
 #: (59): theta_min <= theta <= theta_max, 20 degrees clear of the ground on both sides (our choice)
 THETA_BOUNDS = (0.35, np.pi - 0.35)
+#: Coulomb friction coefficient the designed gaits must respect (ground reaction and impact impulses)
+FRICTION = 0.8
+#: the least stance normal force of a designed gait, as a fraction of the weight m g
+NORMAL_MARGIN = 0.1
 
 
 def mirror(shape):
@@ -144,6 +148,25 @@ class SemiQuadGait:
     message: str = ""
     source: str = "designed"
     info: dict = field(default_factory=dict)
+    impact_friction_ratio: float = float("nan")   # max |Lambda_t| / Lambda_n of the impacts (nan: not recorded)
+
+    @property
+    def min_normal_force_over_weight(self) -> float:
+        """The least stance normal force as a fraction of the weight m g (the design margin is 0.1)."""
+        r = _robot()
+        return float(self.min_normal_force / (r.total_mass * r.params["g"]))
+
+    def physical(self, mu: float = FRICTION, margin: float = NORMAL_MARGIN, torque_limit: float = TORQUE_LIMIT) -> dict:
+        """Which of the physical requirements the gait meets: friction cone (ground reaction and
+        impulses), normal-force margin, torque limit, swing clearance, periodicity."""
+        checks = {"friction": bool(self.max_friction_ratio <= mu),
+                  "impact_friction": bool(self.impact_friction_ratio <= mu),
+                  "normal_force": bool(self.min_normal_force_over_weight >= margin - 1e-9),
+                  "torque": bool(self.peak_torque <= torque_limit),
+                  "clearance": bool(self.min_swing_clearance > 0),
+                  "periodic": bool(self.complete and self.periodicity_residual < 1e-8)}
+        checks["all"] = all(checks.values())
+        return checks
 
     def to_json(self) -> dict:
         """The headline numbers as plain JSON (the CLI's ``design --json``)."""
@@ -164,7 +187,9 @@ class SemiQuadGait:
             "landing_speeds": np.asarray(self.landing_speeds).tolist(),
             "impulses": np.asarray(self.impulses).tolist(),
             "min_swing_clearance": self.min_swing_clearance, "min_normal_force": self.min_normal_force,
-            "max_friction_ratio": self.max_friction_ratio, "complete": self.complete, "message": self.message,
+            "max_friction_ratio": self.max_friction_ratio, "impact_friction_ratio": self.impact_friction_ratio,
+            "min_normal_force_over_weight": self.min_normal_force_over_weight,
+            "complete": self.complete, "message": self.message,
             "info": _jsonable(self.info),
         }
 
@@ -303,7 +328,7 @@ def gait_from_solution(robot, sol: HZDSolution, *, name, order, step_length_name
         theta_dot_after_impacts=m.theta_dot_after_impacts, landing_speeds=m.landing_speeds, impulses=m.impulses,
         min_swing_clearance=float(m.min_swing_clearance), min_normal_force=float(m.min_normal_force),
         max_friction_ratio=float(m.max_friction_ratio), complete=bool(sol.complete), message=sol.message, source=source,
-        info=dict(info or {}))
+        info=dict(info or {}), impact_friction_ratio=float(m.impact_friction_ratio))
 
 
 # --------------------------------------------------------------------------- Appendix A
@@ -446,8 +471,13 @@ class GaitDesign:
     the participation check of the inelastic impact) and the swing foot landing with a
     vertical speed of at least ``foot_speed`` and at most ``max_landing_speed`` (m/s) fast,
     theta within ``THETA_BOUNDS``, each stop inside its Bézier interval, touchdowns reached,
-    alpha bounded away from 0, stance-foot normal force >= ``min_normal`` m g, positive
-    landing impulses, knees and hips ``min_joint_height`` above the ground.
+    alpha bounded away from 0, stance-foot normal force >= ``min_normal`` m g (default 10 %),
+    the ground reaction inside the friction cone |R_x| <= ``mu`` R_y (default 0.8; sampled with
+    ``mu_margin`` = 2 % to spare, so the dense check at mu holds between the samples; the normal
+    force likewise with ``normal_margin_extra`` = 5 %) over every phase, the impulse of every impact inside the cone |Lambda_t| <= mu Lambda_n (the landing
+    foot's, and the old stance foot's when it takes part in a double-support impact), knees
+    and hips ``min_joint_height`` above the ground. ``feasible`` means all of them; Hareide's
+    designs (Appendix A) constrain neither friction nor the normal force.
 
     Objectives: ``"energy"`` the cost of transport E/(m g d) with E = int sum |tau_i q_i'| dt
     (a smoothed |.| in the optimiser); ``"speed"`` the cycle time T_tot (d is fixed by the step).
@@ -457,7 +487,8 @@ class GaitDesign:
                  touchdown: str = "physical", grid: int = 21, torque_limit: float = TORQUE_LIMIT,
                  torque_margin: float = 1.0, clearance: float = 0.005,
                  foot_speed: float = 0.05, lift_speed: float = 0.0, max_landing_speed: float = 1.5,
-                 min_normal: float = 0.05,
+                 min_normal: float = NORMAL_MARGIN, mu: float = FRICTION, mu_margin: float = 0.02,
+                 normal_margin_extra: float = 0.05,
                  min_joint_height: float = 0.02,
                  theta_bounds=THETA_BOUNDS, robot: SemiQuad | None = None, blend: float = 1.0,
                  shift: str | None = None, step_posture=None):
@@ -483,6 +514,16 @@ class GaitDesign:
         self.torque_limit = float(torque_limit)
         self.torque_margin = float(torque_margin)
         self.clearance = float(clearance)
+        if not (np.isfinite(mu) and mu > 0):
+            raise ValueError(f"mu must be a positive friction coefficient, got {mu!r}")
+        if not (np.isfinite(min_normal) and 0 <= min_normal < 1):
+            raise ValueError(f"min_normal must be a fraction of the weight in [0, 1), got {min_normal!r}")
+        if not 0 <= mu_margin < 1:
+            raise ValueError(f"mu_margin must be a fraction in [0, 1), got {mu_margin!r}")
+        self.mu = float(mu)
+        # the cone is sampled on the grid: the design keeps a margin so that the dense check at mu holds
+        self.mu_design = self.mu * (1.0 - float(mu_margin))
+        self.normal_margin_extra = float(normal_margin_extra)    # likewise for R_y >= min_normal m g
         self.foot_speed, self.min_normal, self.min_joint_height = foot_speed, min_normal, min_joint_height
         self.max_landing_speed = float(max_landing_speed)
         self.lift_speed = float(lift_speed)
@@ -583,7 +624,9 @@ class GaitDesign:
             (1 - (u / lim) ** 2).ravel(),
             (y[1:-1] - self.clearance * np.sin(np.pi * s_swing[1:-1]) ** 2) / 0.01,
             (low - self.min_joint_height) / 0.1,
-            R[1] / mg - self.min_normal,
+            R[1] / mg - self.min_normal * (1.0 + self.normal_margin_extra),
+            (self.mu_design * R[1] - R[0]) / mg,   # the friction cone |R_x| <= mu R_y, as two smooth sides
+            (self.mu_design * R[1] + R[0]) / mg,
             [sol.alpha_margin - 0.05],
         ])
 
@@ -594,8 +637,8 @@ class GaitDesign:
 
     @property
     def _sizes(self):
-        n_phase = 4 * self.grid + (self.grid - 2) + self.grid + self.grid + 1
-        return n_phase, 4 * n_phase + 4 + 4 + 2 + 2 + 2
+        n_phase = 4 * self.grid + (self.grid - 2) + self.grid + 3 * self.grid + 1
+        return n_phase, 4 * n_phase + 4 + 4 + 2 + 2 + 2 + 8
 
     def evaluate(self, x) -> Evaluation:
         """Objective, the periodicity equality and the sampled inequalities at design vector x.
@@ -667,6 +710,13 @@ class GaitDesign:
             if len(recs) > k and recs[k].extra and recs[k].solution.reached:
                 v = np.linalg.norm(recs[k].extra["landing_velocity"])
                 ineq[o + j] = (self.max_landing_speed - v) / self.max_landing_speed
+        o += 2
+        for j, k in enumerate((1, 3)):                       # impact impulses inside the friction cone [N s]
+            if len(recs) > k and recs[k].extra and recs[k].solution.reached:
+                for i, key in enumerate(("impulse", "old_impulse")):
+                    lt, ln = np.real(recs[k].extra[key])
+                    ineq[o + 4 * j + 2 * i] = self.mu_design * ln - lt
+                    ineq[o + 4 * j + 2 * i + 1] = self.mu_design * ln + lt
         if sol.complete:
             eq[0] = recs[3].velocity_defect[0]             # theta'+ - theta_0' after the 4-1 impact
             J = self._objective(sol)
@@ -787,8 +837,7 @@ def design_gait(order: int, step_length: str, objective: str, *, starts=None, wa
     def dense_ok(x):
         # the constraints are sampled on D.grid points per phase: check the gait densely
         g = D.gait(x)
-        return bool(g.complete and g.peak_torque <= D.torque_limit and g.min_swing_clearance > 0
-                    and g.min_normal_force > 0 and g.periodicity_residual < 1e-8)
+        return g.physical(D.mu, D.min_normal, D.torque_limit)["all"]
 
     def denser():
         opts = {**design_options, "grid": 2 * D.grid - 1}
@@ -960,19 +1009,24 @@ def simulate_gait(gait: SemiQuadGait, *, controller: str = "vhc", cycles: int = 
     return (result, traj) if return_trajectory else result
 
 
-def gait_system(robot: SemiQuad, controller=None, touchdown: str = "inelastic", vector_field=None) -> HybridSystem:
+def gait_system(robot: SemiQuad, controller=None, touchdown: str = "inelastic", vector_field=None,
+                landing_tolerance: float | None = None) -> HybridSystem:
     """The four-phase hybrid model (44) of the Curvet gait on the stance chart (q1..q5, q1'..q5'), Hareide ch. 7.
 
     Phases: 1 lifts the front leg until theta' = 0 (``shift12``), 2 places it until the
     swing foot lands (``touchdown23``: impact + F^{2-3}), 3 lifts the hind leg
     (``shift34``, theta' < 0), 4 places it (``touchdown41``: impact + F^{4-1});
     ``early23``/``early41`` are a touchdown while still lifting; ``fall<k>``, ``liftoff<k>``
-    end the run. See :func:`~leggedhybrid.planning.vhc.gait.gait_system`.
+    end the run. See :func:`~leggedhybrid.planning.vhc.gait.gait_system`. ``landing_tolerance`` [m]:
+    how far from level 0 the front foot may land (default 1e-6; a step in the floor needs more).
     """
     if touchdown not in ("inelastic", "physical", "velocity_preserving"):
         raise ValueError(f"touchdown must be 'inelastic', 'physical' or 'velocity_preserving', got {touchdown!r}")
+    front = robot.touchdown_map(+1, touchdown)
+    if landing_tolerance is not None:            # the front foot may land off level 0 (a step, Hareide 10.3)
+        front.ground_tol = float(landing_tolerance)
     phases = [GaitPhase("phase1", "stop", +1, "lift the front leg (theta rising)"),
-              GaitPhase("phase2", robot.touchdown_map(+1, touchdown), -1, "place the front leg (theta falling)"),
+              GaitPhase("phase2", front, -1, "place the front leg (theta falling)"),
               GaitPhase("phase3", "stop", -1, "lift the hind leg"),
               GaitPhase("phase4", robot.touchdown_map(-1, touchdown), +1, "place the hind leg")]
     return _gait_system(robot, "stance", phases, controller, vector_field=vector_field, name="semiquad gait")
@@ -992,7 +1046,7 @@ def gait_table(gaits) -> list:
     """One row of headline numbers per gait (the table of docs/semiquad_appendix_a.md)."""
     keys = ("name", "order", "step_length_name", "objective", "T_tot", "speed", "step_length", "cost_of_transport",
             "froude", "energy", "peak_torque", "periodicity_residual", "invariance_residual", "min_swing_clearance",
-            "min_normal_force", "max_friction_ratio")
+            "min_normal_force", "max_friction_ratio", "impact_friction_ratio", "min_normal_force_over_weight")
     rows = []
     for g in gaits:
         d = {k: _jsonable(getattr(g, k)) for k in keys}
@@ -1004,14 +1058,18 @@ def gait_table(gaits) -> list:
 
 def gait_table_markdown(gaits) -> str:
     """:func:`gait_table` as a Markdown table (T_tot, speed, step, cost of transport, Froude, peak torque,
-    landing speeds, periodicity residual, design wall time), as in docs/semiquad_appendix_a.md."""
+    friction ratios of the ground reaction and of the impulses, the normal-force margin, landing speeds,
+    periodicity residual, design wall time), as in docs/semiquad_appendix_a.md."""
     lines = ["| gait | T_tot [s] | speed [m/s] | step [m] | cost of transport | Froude | peak torque [N m] "
-             "| landing speeds [m/s] | periodicity residual | design time [s] |", "|---" * 10 + "|"]
+             "| max \\|R_x\\|/R_y | max impulse \\|Λ_t\\|/Λ_n | min R_y / m g "
+             "| landing speeds [m/s] | periodicity residual | design time [s] |", "|---" * 13 + "|"]
     for r in gait_table(gaits):
         land = ", ".join(f"{v:.2f}" for v in r["landing_speeds"])
         wt = r["wall_time_s"]
         lines.append(f"| {r['name']} | {r['T_tot']:.4f} | {r['speed']:.5f} | {r['step_length']:.4f} | "
-                     f"{r['cost_of_transport']:.4f} | {r['froude']:.5f} | {r['peak_torque']:.2f} | {land} | "
+                     f"{r['cost_of_transport']:.4f} | {r['froude']:.5f} | {r['peak_torque']:.2f} | "
+                     f"{r['max_friction_ratio']:.3f} | {r['impact_friction_ratio']:.3f} | "
+                     f"{r['min_normal_force_over_weight']:.3f} | {land} | "
                      f"{r['periodicity_residual']:.1e} | {'--' if wt is None else f'{wt:.0f}'} |")
     return "\n".join(lines) + "\n"
 
@@ -1184,6 +1242,114 @@ def design_library(orders=(2, 3, 4, 5), step_lengths=("short", "medium", "long")
             if workdir:
                 io.save(g, workdir / f"{g.name}.json")
     return out
+
+
+def _redesign_one(task):
+    """Worker of :func:`redesign_library`: one gait from its starts, under the physical constraints."""
+    name, order, step, obj, starts, kw = task
+    t0 = time.perf_counter()
+    try:
+        res = design_gait(order, step, obj, starts=starts, progress=False, **kw)
+    except (ValueError, RuntimeError, np.linalg.LinAlgError) as exc:
+        return name, None, f"failed: {exc}", time.perf_counter() - t0
+    g = res.gait
+    g.name = name
+    g.info["starts_from"] = [s.name for s in starts]
+    g.info["physical"] = g.physical(kw.get("mu", FRICTION), kw.get("min_normal", NORMAL_MARGIN))
+    return name, g, res.message, time.perf_counter() - t0
+
+
+def _polish_one(task):
+    """Worker of :func:`redesign_library`'s polish: feasibility restored from a nearly physical design."""
+    name, g, kw = task
+    t0 = time.perf_counter()
+    D = GaitDesign(g.order, g.step_length_name, g.objective, **{k: v for k, v in kw.items()
+                                                                 if k not in ("maxiter", "refine")})
+    try:
+        x, _ = feasible_point(D, D.from_gait(g), outer=25)
+    except (ValueError, RuntimeError, np.linalg.LinAlgError) as exc:
+        return name, None, f"failed: {exc}", time.perf_counter() - t0
+    h = D.gait(x, name=name, info=dict(g.info))
+    h.info["physical"] = h.physical(D.mu, D.min_normal, D.torque_limit)
+    h.info["polished"] = True
+    h.info["wall_time"] = g.info.get("wall_time", 0.0) + time.perf_counter() - t0
+    return name, h, "polished", time.perf_counter() - t0
+
+
+def redesign_library(gaits=None, *, executor=None, workdir=None, log=print, progress: bool = True,
+                     maxiter: int = 60, refine: int = 20, second_pass: bool = True, **design_options) -> list:
+    """Re-design gaits under the physical constraints of :class:`GaitDesign` (friction cone of the
+    ground reaction and of the impulses, the normal-force margin, torques, clearance).
+
+    Pass 1 starts every gait from itself (the old design, usually infeasible now: feasibility
+    is restored first). The polish restores feasibility (:func:`feasible_point`) from every pass-1
+    result that misses the dense check. Pass 2 (``second_pass``) restarts each gait still
+    infeasible from the feasible redesigns of the same order and step (the other objective) and of
+    the order below (degree elevation); the better feasible result is kept. All stages run their
+    gaits through ``executor`` (independent designs). With ``workdir`` every result is saved as
+    ``NAME.json``; feasible ones found there are reused. Returns the gaits in the input order,
+    ``info["physical"]`` telling which requirements each meets.
+    """
+    gaits = list(load_gaits() if gaits is None else gaits)
+    if not gaits:
+        raise ValueError("redesign_library needs at least one gait")
+    from ..analysis.sweep import run_tasks
+    workdir = Path(workdir) if workdir else None
+    if workdir:
+        workdir.mkdir(parents=True, exist_ok=True)
+    kw = dict(maxiter=maxiter, refine=refine, **design_options)
+    done: dict = {}
+    if workdir:
+        for g in gaits:
+            f = workdir / f"{g.name}.json"
+            if f.exists():
+                h = io.load(f)
+                if h.info.get("physical", {}).get("all"):
+                    done[g.name] = h
+                    log(f"[{g.name}] loaded from {f}")
+
+    def record(results, pass_name):
+        for name, g, msg, dt in results:
+            if g is None:
+                log(f"[{name}] {pass_name}: {msg} ({dt:.0f} s)")
+                continue
+            old = done.get(name)
+            ok = g.info["physical"]["all"]
+            better = old is None or (ok and not old.info["physical"]["all"]) or (
+                ok and (g.cost_of_transport if g.objective == "energy" else g.T_tot)
+                < (old.cost_of_transport if old.objective == "energy" else old.T_tot))
+            log(f"[{name}] {pass_name}: physical={ok} {'' if ok else g.info['physical']} T_tot={g.T_tot:.4f} "
+                f"c_t={g.cost_of_transport:.4f} friction={g.max_friction_ratio:.2f} "
+                f"R_y/mg>={g.min_normal_force_over_weight:.3f} ({dt:.0f} s){' -> kept' if better else ''}")
+            if better:
+                done[name] = g
+                if workdir:
+                    io.save(g, workdir / f"{name}.json")
+
+    todo = [g for g in gaits if g.name not in done]
+    record(run_tasks(_redesign_one, [(g.name, g.order, g.step_length_name, g.objective, [g], kw) for g in todo],
+                     executor=executor, progress=progress, desc="redesign"), "pass 1")
+    near = [(name, h, kw) for name, h in done.items() if not h.info["physical"]["all"]]
+    if near:
+        record(run_tasks(_polish_one, near, executor=executor, progress=progress, desc="polish"), "polish")
+    if not second_pass:
+        return [done.get(g.name, g) for g in gaits]
+
+    def feasible(name):
+        h = done.get(name)
+        return h if h is not None and h.info["physical"]["all"] else None
+    tasks = []
+    for g in gaits:
+        if feasible(g.name):
+            continue
+        other = "speed" if g.objective == "energy" else "energy"
+        starts = [h for h in (feasible(f"{g.order}-{other}-{g.step_length_name}"),
+                              feasible(f"{g.order - 1}-{g.objective}-{g.step_length_name}")) if h is not None]
+        if starts:
+            tasks.append((g.name, g.order, g.step_length_name, g.objective, starts[:1], kw))
+    if tasks:
+        record(run_tasks(_redesign_one, tasks, executor=executor, progress=progress, desc="redesign pass 2"), "pass 2")
+    return [done.get(g.name, g) for g in gaits]
 
 
 def rocking_start(order: int, step_length: str, *, shift: str | None = None, theta_dot0: float = 1.2,

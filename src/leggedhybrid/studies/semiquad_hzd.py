@@ -112,7 +112,8 @@ def return_slope(gait, *, reentry: str = "fixed", h: float = 1e-6, robot=None) -
     return (f(gait.theta_dot0 + h) - f(gait.theta_dot0 - h)) / (2 * h)
 
 
-def full_system(gait, controller=None, *, Kp: float = 400.0, Kd: float = 40.0, robot=None, torque_limit=None):
+def full_system(gait, controller=None, *, Kp: float = 400.0, Kd: float = 40.0, robot=None, torque_limit=None,
+                landing_tolerance=None):
     """``(system, nominal)``: the four-phase hybrid system of the full 10-state model (Hareide ch. 7) of a
     gait, under ``controller`` (default :func:`~leggedhybrid.studies.semiquad.vhc_controller` with Kp, Kd)."""
     robot = robot or sq._robot()
@@ -122,7 +123,8 @@ def full_system(gait, controller=None, *, Kp: float = 400.0, Kd: float = 40.0, r
 
     def f(t, x, u):
         return np.concatenate([x[5:], np.linalg.solve(model.mass_matrix(x[:5]), model.B @ u - model.bias(x[:5], x[5:]))])
-    return sq.gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f), sol
+    return sq.gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f,
+                          landing_tolerance=landing_tolerance), sol
 
 
 def _return(system, sol, x0, rtol, atol, sensitivity=False):

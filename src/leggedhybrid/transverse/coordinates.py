@@ -48,6 +48,18 @@ class TransversePhase:
                              f"(B_perp of shape (1, {self.n})), got B_perp of shape {np.shape(model.B_perp)}")
         self.Bpinv = np.asarray(model.B_pinv)
         self._T = None
+        self._memo = (None, None)
+
+    def _phi(self, theta):
+        """(Phi, Phi', Phi'') at theta, memoised for the last real theta (the controller asks three times)."""
+        if isinstance(theta, float) or (np.ndim(theta) == 0 and np.isrealobj(theta)):
+            key = float(theta)
+            if self._memo[0] != key:
+                c = self.constraint
+                self._memo = (key, (c.q(key), c.dq(key), c.ddq(key)))
+            return self._memo[1]
+        c = self.constraint
+        return c.q(theta), c.dq(theta), c.ddq(theta)
 
     @property
     def dim(self) -> int:
@@ -79,9 +91,9 @@ class TransversePhase:
         x = np.asarray(x)
         q, qd = x[:self.n], x[self.n:]
         th, thd = q[self.ti], qd[self.ti]
-        c = self.constraint
-        y = q - c.q(th)
-        yd = qd - c.dq(th) * thd
+        Phi, dPhi, _ = self._phi(th)
+        y = q - Phi
+        yd = qd - dPhi * thd
         I = thd ** 2 - self.solution.Z(th)
         return np.concatenate([[I], y[self.act], yd[self.act]])
 
@@ -117,13 +129,12 @@ class TransversePhase:
         x = np.asarray(x)
         q, qd = x[:self.n], x[self.n:]
         th, thd = q[self.ti], qd[self.ti]
-        c = self.constraint
+        _, dq, ddq = self._phi(th)
         M, h = self.model.mass_matrix(q), self.model.bias(q, qd)
-        base = c.ddq(th) * thd ** 2                       # q'' = base + dq theta'' + [0; v]
+        base = ddq * thd ** 2                             # q'' = base + dq theta'' + [0; v]
         base = base.astype(np.result_type(base, v, float))
         base[self.act] = base[self.act] + v
         base[self.ti] = 0.0
-        dq = c.dq(th)
         thdd = -(self.Bp @ (M @ base + h)) / (self.Bp @ (M @ dq))
         qdd = base + dq * thdd
         u = self.Bpinv @ (M @ qdd + h)
