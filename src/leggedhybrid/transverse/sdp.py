@@ -100,9 +100,19 @@ def sdp_riccati(tab, Q=None, R=None, Qd=None, *, degree: int = 6, samples: int =
         cons.append((gap + gap.T) / 2 >> 0)
     prob = cp.Problem(cp.Maximize(obj), cons)
     t0 = time.perf_counter()
-    chosen = solver or ("CLARABEL" if "CLARABEL" in cp.installed_solvers() else "SCS")
-    prob.solve(solver=chosen, verbose=verbose)
+    tried = [solver] if solver else [s for s in ("CLARABEL", "SCS") if s in cp.installed_solvers()]
+    chosen, errors = None, []
+    for name in tried:                       # Clarabel first; SCS if it breaks down (badly scaled problems)
+        try:
+            prob.solve(solver=name, verbose=verbose)
+            chosen = name
+            if prob.status in ("optimal", "optimal_inaccurate"):
+                break
+        except cp.error.SolverError as exc:
+            errors.append(f"{name}: {exc}")
     wall = time.perf_counter() - t0
+    if chosen is None:
+        raise RuntimeError(f"SDP P_(M={degree}, N={samples}): every solver failed ({'; '.join(errors)})")
     if prob.status not in ("optimal", "optimal_inaccurate"):
         raise RuntimeError(f"SDP P_(M={degree}, N={samples}) is {prob.status} ({chosen}): no stabilising "
                            "approximation found; the transverse system may not be stabilisable")
