@@ -88,7 +88,7 @@ def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60,
         raise ValueError("design needs at least one start")
     t0 = time.perf_counter()
     polish = lambda x: polish_equalities(problem, x, equality_indices)      # noqa: E731
-    best, summary = None, []
+    best, summary, pool = None, [], []
     for x0 in xs:
         ts = time.perf_counter()
         xf, ok = feasible_point(problem, x0, equality_indices, progress=progress, desc=f"{label} feasibility")
@@ -105,6 +105,7 @@ def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60,
             xr, _ = boxed_slsqp(problem, xb, outer=refine, polish=polish, progress=progress, desc=f"{label} refine")
             cands += [x_s, xr]
         feas = [c for c in cands if violation(problem, c) <= 1e-8]
+        pool += [(problem.evaluate(c).objective, c) for c in feas]
         xb = min(feas, key=lambda c: problem.evaluate(c).objective) if feas else xf
         J = problem.evaluate(xb).objective
         summary.append({"objective": J, "feasible": bool(feas), "violation": violation(problem, xb),
@@ -119,4 +120,10 @@ def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60,
                               polish=lambda z: polish_equalities(p2, z, equality_indices))
         feasible = bool(ok2 and dense_check(x2))
         x = x2 if feasible else x
+        if not feasible:
+            # the next best candidate that holds between the samples (e.g. the feasible start itself)
+            for _, c in sorted(pool, key=lambda p: p[0]):
+                if dense_check(c):
+                    x, feasible = c, True
+                    break
     return DesignOutcome(x, bool(feasible), time.perf_counter() - t0, summary, problem.evaluate(x))
