@@ -103,3 +103,21 @@ def test_sdp_approaches_the_riccati_solution_from_below_as_the_degree_grows(setu
         S = sdp_riccati(tab, degree=M, samples=24)
         tr.append(sum(np.trapezoid([np.trace(h) for h in H], ts) for ts, H in S.H))
     assert tr[0] <= tr[1] * (1 + 1e-3) and tr[1] <= trP * (1 + 1e-3), (tr, trP)
+
+
+def test_cli_stabilize_reports_the_issue_keys(setup, capsys, tmp_path):
+    import json
+    from leggedhybrid import cli
+    g = setup[0]
+    assert cli.main(["semiquad", "stabilize", "--gait", g.name, "--controller", "none", "--cycles", "1",
+                     "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("gait", "controller", "open_loop_max_abs_eigenvalue", "closed_loop_eigenvalues",
+                "closed_loop_max_abs_eigenvalue", "peak_torque", "cycles", "section_errors"):
+        assert key in data, key
+    assert len(data["closed_loop_eigenvalues"]) == 10 and data["cycles"] == 1
+    assert data["peak_torque"] <= 40.0 + 1e-9
+    (tmp_path / "x.json").write_text('{"a": 1}')
+    assert cli.main(["semiquad", "stabilize", "--gait", str(tmp_path / "x.json")]) == 2
+    assert cli.main(["semiquad", "stabilize", "--gait", "no-such-gait"]) == 2
+    assert "no gait named" in capsys.readouterr().err
