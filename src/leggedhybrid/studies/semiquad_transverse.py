@@ -53,7 +53,6 @@ def compare_linear_nonlinear(gait, *, delta_theta_dot: float = 0.01, v=None, pha
     traj = simulate(system, x0, (0.0, 3.0 * T.solution.T), "phase1", max_events=2 * phases + 2,
                     stop_after={PHASE_ENDS[phases - 1]: 1}, rtol=1e-11, atol=1e-12)
     out = {"status": traj.status, "message": traj.message, "phases": []}
-    d = T.dim
     xp = T.phases[0].coordinates(x0)                # x_perp(0) of the nonlinear start (its linear part is L dx)
     from scipy.integrate import solve_ivp
     for k in range(phases):
@@ -75,7 +74,6 @@ def compare_linear_nonlinear(gait, *, delta_theta_dot: float = 0.01, v=None, pha
             row["nonlinear"] = np.column_stack([p.coordinates(X[:, j]) for j in range(samples)])
         out["phases"].append(row)
         xp = T.jump(k) @ lin.y[:, -1]
-    assert xp.shape == (d,)
     return out
 
 

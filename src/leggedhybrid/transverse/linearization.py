@@ -32,7 +32,7 @@ from scipy.integrate import solve_ivp
 
 from .coordinates import TransversePhase
 
-__all__ = ["TransverseGait", "jacobian_fd"]
+__all__ = ["TransverseGait", "jacobian_fd", "hybrid_monodromy"]
 
 
 def jacobian_fd(f, x, h=1e-7):
@@ -45,6 +45,24 @@ def jacobian_fd(f, x, h=1e-7):
         e[j] = h * max(1.0, abs(x[j]))
         J[:, j] = (np.asarray(f(x + e), float) - np.asarray(f(x - e), float)) / (2 * e[j])
     return J
+
+
+def hybrid_monodromy(durations, matrices, jumps, gain=None, rtol: float = 1e-10, atol: float = 1e-12):
+    """Product over the phases of jump_k @ flow_k, the flow of x' = (A + B gain(k, t)) x on [0, T_k] with
+    ``matrices(k, t) -> (A, B)``: the monodromy of a linear hybrid system."""
+    d = jumps[0].shape[0]
+    Phi = np.eye(d)
+    for k, T in enumerate(durations):
+        def rhs(t, z, k=k):
+            A, B = matrices(k, t)
+            if gain is not None:
+                A = A + B @ gain(k, t)
+            return (A @ z.reshape(d, d)).ravel()
+        r = solve_ivp(rhs, (0.0, T), np.eye(d).ravel(), method="DOP853", rtol=rtol, atol=atol)
+        if r.status != 0:
+            raise RuntimeError(f"phase {k + 1}: the transverse flow failed: {r.message}")
+        Phi = jumps[k] @ r.y[:, -1].reshape(d, d) @ Phi
+    return Phi
 
 
 class TransverseGait:
@@ -101,21 +119,6 @@ class TransverseGait:
         B[1 + m:] = np.eye(m)
         return A, B
 
-    def flow(self, k: int, K=None, rtol: float = 1e-10, atol: float = 1e-12):
-        """State-transition matrix of phase k over its duration, with v = K(t) x_perp (K: matrix or callable)."""
-        T = self.phases[k].orbit()[0]
-        d = self.dim
-
-        def rhs(t, z):
-            A, B = self.matrices(k, t)
-            if K is not None:
-                A = A + B @ (K(k, t) if callable(K) else K)
-            return (A @ z.reshape(d, d)).ravel()
-        r = solve_ivp(rhs, (0.0, T), np.eye(d).ravel(), method="DOP853", rtol=rtol, atol=atol)
-        if r.status != 0:
-            raise RuntimeError(f"phase {k}: the transverse flow failed: {r.message}")
-        return r.y[:, -1].reshape(d, d)
-
     # ------------------------------------------------------------ discrete part
     def jump(self, k: int):
         """x_perp+ of phase k+1 from x_perp- at the end of phase k ((104)-(117))."""
@@ -137,11 +140,11 @@ class TransverseGait:
         return J
 
     def monodromy(self, K=None):
-        """The 2n-1 square monodromy of the linear hybrid transverse system over one cycle (from phase 1's start)."""
-        Phi = np.eye(self.dim)
-        for k in range(len(self.phases)):
-            Phi = self.jump(k) @ self.flow(k, K) @ Phi
-        return Phi
+        """The 2n-1 square monodromy of the linear hybrid transverse system over one cycle (from phase 1's start),
+        with v = K x_perp (K: a matrix, a callable K(k, t) or None)."""
+        gain = K if callable(K) or K is None else (lambda k, t: K)
+        return hybrid_monodromy(self.durations(), self.matrices, [self.jump(k) for k in range(len(self.phases))],
+                                gain)
 
     @staticmethod
     def pd_gain(m: int, Kp: float, Kd: float):

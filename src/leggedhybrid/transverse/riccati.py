@@ -56,15 +56,8 @@ class Tabulated:
 
     def monodromy(self, gain, rtol: float = 1e-10):
         """The closed-loop monodromy with v = gain(k, t) x_perp (on the interpolated matrices)."""
-        d = self.dim
-        Phi = np.eye(d)
-        for k, T in enumerate(self.T):
-            def rhs(t, z, k=k):
-                A, B = self(k, t)
-                return ((A + B @ gain(k, t)) @ z.reshape(d, d)).ravel()
-            r = solve_ivp(rhs, (0.0, T), np.eye(d).ravel(), method="DOP853", rtol=rtol, atol=1e-12)
-            Phi = self.J[k] @ r.y[:, -1].reshape(d, d) @ Phi
-        return Phi
+        from .linearization import hybrid_monodromy
+        return hybrid_monodromy(self.T, self, self.J, gain, rtol=rtol)
 
 
 @dataclass
