@@ -444,3 +444,24 @@ def test_full_model_follows_a_designed_gait(shipped):
     assert vhc.event_times[-1] == pytest.approx(g.T_tot, abs=1e-6)
     ff = simulate_gait(g, controller="feedforward", cycles=1)
     assert ff.cycles_completed == 1 and ff.constraint_errors.max() < 1e-6
+
+
+def test_a_design_pickles_as_its_arguments_and_its_jacobian_runs_on_workers():
+    # the forward-difference columns of a gait design on a process pool: the worker rebuilds the design
+    # from its constructor arguments (not the compiled model) and computes the same numbers bit for bit
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+
+    from leggedhybrid.studies.semiquad import GaitDesign, gait_by_name
+    D = GaitDesign(2, "medium", "speed", grid=11)
+    x = D.from_gait(gait_by_name("2-speed-medium"))
+    D2 = pickle.loads(pickle.dumps(D))
+    assert D2 is not D and D2.grid == 11 and D2.size == D.size
+    e, e2 = D.evaluate(x), D2.evaluate(x)
+    assert e.objective == e2.objective and np.array_equal(e.ineq, e2.ineq)
+    serial = D.problem().jacobians(x)
+    with ProcessPoolExecutor(1) as ex:
+        par = D.problem(ex).jacobians(x)
+    assert all(np.array_equal(a, b) for a, b in zip(serial, par))
+    with pytest.raises(TypeError, match="robot= of its own"):
+        pickle.dumps(GaitDesign(2, "medium", "speed", robot=D.robot))

@@ -212,6 +212,39 @@ def test_stall_rule_ends_slsqp_only_when_the_feasible_objective_stops_improving(
         optimize(prob, [[3.0, -4.0]], progress=False, stall=(0, 1e-3, 1e-3))
 
 
+def _curved(x):
+    # a cycle-like evaluation: every output depends nonlinearly on every variable
+    return Evaluation(float(np.sin(x) @ np.arange(1, x.size + 1)), np.array([np.prod(np.cos(x)) - 0.5]),
+                      np.concatenate([1 - x ** 2, [np.exp(x[0]) - x[-1]]]))
+
+
+def test_jacobians_on_an_executor_are_the_serial_numbers():
+    from concurrent.futures import ThreadPoolExecutor
+    x = np.array([0.3, -0.2, 0.7, 0.9999999, 0.1])          # x[3]: one step from the upper bound 1
+    lo, hi = -np.ones(5), np.ones(5)
+    serial = GaitProblem(_curved, lo, hi).jacobians(x)
+    with ThreadPoolExecutor(2) as ex:
+        par = GaitProblem(_curved, lo, hi, executor=ex)
+        cols = par.jacobians(x)
+        assert par.nfev == 6                                 # the point and its 5 columns, each once
+        for k in (1, 3, 7):                                  # any split into tasks
+            assert all(np.array_equal(a, b) for a, b in
+                       zip(serial, GaitProblem(_curved, lo, hi, executor=ex, chunks=k).jacobians(x)))
+        # the scaled view (SLSQP's objective / J(start)) shares them and divides the gradient only
+        sc = par.scaled(4.0)
+        go, ge, gi = sc.jacobians(x)
+        assert np.array_equal(go, cols[0] / 4.0) and ge is cols[1] and par.nfev == 6
+        with pytest.raises(TypeError, match="executor: evaluate must pickle"):
+            GaitProblem(lambda z: _curved(z), lo, hi, executor=ex)
+        with pytest.raises(ValueError, match="chunks must be"):
+            GaitProblem(_curved, lo, hi, executor=ex, chunks=0)
+    assert all(np.array_equal(a, b) for a, b in zip(serial, cols))
+    # against central differences: the forward columns are derivatives (the step inward at the bound)
+    h = 1e-6
+    num = np.array([(_curved(x + h * e).ineq - _curved(x - h * e).ineq) / (2 * h) for e in np.eye(5)]).T
+    np.testing.assert_allclose(cols[2], num, atol=1e-5)
+
+
 def test_restore_feasibility_projects_onto_the_active_constraints():
     # the disc x0^2 + x1^2 <= 1 and the diagonal x0 = x1: from just outside, the nearest feasible point
     # is on the circle, (1, 1)/sqrt(2) pulled in by the margin; the objective plays no part

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import emit, json_safe, output_folder
+from .common import add_executor_arguments, emit, executor_from_args, json_safe, output_folder, shutdown_executor
 
 ORDER = 40
 
@@ -66,10 +66,14 @@ def cmd_design(args) -> int:
               f"up to {args.maxiter} SLSQP iterations per start, one progress step each"
               + (" (orders above 5: each iteration can take many seconds)" if args.order > 5 else ""),
               file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
-    res = design_from_library(args.order, args.step_length, args.objective, maxiter=args.maxiter,
-                              progress=progress, n_random=args.random_starts, seed=args.seed)
-    wall = time.perf_counter() - t0
+    ex = executor_from_args(args)        # the Jacobians' columns on these workers (the same numbers)
+    try:
+        t0 = time.perf_counter()
+        res = design_from_library(args.order, args.step_length, args.objective, maxiter=args.maxiter,
+                                  progress=progress, n_random=args.random_starts, seed=args.seed, executor=ex)
+        wall = time.perf_counter() - t0
+    finally:
+        shutdown_executor(ex)
     g = res.gait
     if args.out:
         io.save(g, args.out)
@@ -259,6 +263,7 @@ def register(sub):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_executor_arguments(p)
     p.set_defaults(func=cmd_design)
 
     p = sqs.add_parser("stabilize", help="orbital stabilisation by transverse linearisation (Hareide ch. 8-9): "

@@ -21,6 +21,7 @@ which is what closes the gaits of Appendix A (see docs/semiquad_appendix_a.md).
 from __future__ import annotations
 
 import json
+import pickle
 import time
 from dataclasses import dataclass, field
 from importlib import resources
@@ -492,6 +493,9 @@ class GaitDesign:
                  min_joint_height: float = 0.02,
                  theta_bounds=THETA_BOUNDS, robot: SemiQuad | None = None, blend: float = 1.0,
                  shift: str | None = None, step_posture=None):
+        # the arguments, for pickling (a worker rebuilds the design from them, once per process)
+        self._spec = (order, step_length, objective, {k: v for k, v in locals().items() if k not in (
+            "self", "order", "step_length", "objective")})
         if not isinstance(order, (int, np.integer)) or not 2 <= order <= 12:
             raise ValueError(f"order must be an integer in 2..12, got {order!r}")
         if step_length not in STEP_POSTURES:
@@ -735,8 +739,18 @@ class GaitDesign:
             E += float(np.sum(w * np.sum(np.sqrt(P ** 2 + eps ** 2) - eps, axis=0)))
         return E / (self.robot.total_mass * self.robot.params["g"] * self.step)
 
-    def problem(self) -> GaitProblem:
-        return GaitProblem(self.evaluate, self.lower, self.upper, self.names)
+    def problem(self, executor=None) -> GaitProblem:
+        """The design as a :class:`GaitProblem`; ``executor`` spreads its forward-difference Jacobians
+        over workers (each rebuilds this design once, see :meth:`__reduce__`)."""
+        return GaitProblem(self.evaluate, self.lower, self.upper, self.names, executor=executor)
+
+    def __reduce__(self):
+        """Pickle as the constructor's arguments: a worker builds the design (robot, model) once and keeps
+        it, with its phase caches, for every later task (:func:`_design_in_process`)."""
+        if self._spec[3]["robot"] is not None:
+            raise TypeError("a GaitDesign on a robot= of its own does not pickle (its compiled model stays in "
+                            "this process); use the default robot or executor=None")
+        return (_design_in_process, (pickle.dumps(self._spec),))
 
     def gait(self, x, name=None, source="designed", info=None) -> SemiQuadGait:
         d = self.unpack(x)
@@ -749,6 +763,20 @@ class GaitDesign:
     @property
     def label(self) -> str:
         return f"{self.order}-{self.objective}-{self.step_length}"
+
+
+_DESIGNS: dict = {}
+
+
+def _design_in_process(spec: bytes) -> GaitDesign:
+    """The :class:`GaitDesign` of the pickled constructor arguments ``spec``, built once per process."""
+    d = _DESIGNS.get(spec)
+    if d is None:
+        order, step_length, objective, kw = pickle.loads(spec)
+        d = _DESIGNS[spec] = GaitDesign(order, step_length, objective, **kw)
+        if len(_DESIGNS) > 8:
+            _DESIGNS.pop(next(iter(_DESIGNS)))
+    return d
 
 
 # --------------------------------------------------------------------------- design driver
@@ -801,7 +829,7 @@ def step_continuation(gait: SemiQuadGait, step_length: str, *, order=None, step:
 
 def design_gait(order: int, step_length: str, objective: str, *, starts=None, warm_start=None, maxiter: int = 60,
                 progress: bool = True, n_random: int = 0, seed: int = 0, touchdown: str = "physical",
-                shift: str | None = None, refine: int = 20, **design_options) -> DesignResult:
+                shift: str | None = None, refine: int = 20, executor=None, **design_options) -> DesignResult:
     """Optimise one gait (Hareide 6) from every start; the periodicity polished to round-off.
 
     Per start: feasibility first (:func:`feasible_point`), then SLSQP on the objective
@@ -814,6 +842,9 @@ def design_gait(order: int, step_length: str, objective: str, *, starts=None, wa
         warm starts by degree elevation, or of another step length); ``warm_start`` adds one.
     n_random:
         extra starts: the first start perturbed by N(0, 0.05) in the control points.
+    executor:
+        a ``concurrent.futures.Executor`` for the forward-difference Jacobians (:class:`GaitProblem`):
+        the columns of each gradient on its workers, the same numbers as serially.
     ``design_options`` go to :class:`GaitDesign` (margins, grid, ...).
     """
     D = GaitDesign(order, step_length, objective, touchdown=touchdown, shift=shift, **design_options)
@@ -840,8 +871,8 @@ def design_gait(order: int, step_length: str, objective: str, *, starts=None, wa
 
     def denser():
         opts = {**design_options, "grid": 2 * D.grid - 1}
-        return GaitDesign(order, step_length, objective, touchdown=touchdown, shift=D.shift, **opts).problem()
-    out = _design(D.problem(), xs, D.equality_indices, maxiter=maxiter, refine=refine, progress=progress,
+        return GaitDesign(order, step_length, objective, touchdown=touchdown, shift=D.shift, **opts).problem(executor)
+    out = _design(D.problem(executor), xs, D.equality_indices, maxiter=maxiter, refine=refine, progress=progress,
                   label=D.label, dense_check=dense_ok, denser=denser)
     x, feasible, summary, ev = out.x, out.feasible, out.starts, out.evaluation
     wall = time.perf_counter() - t0
@@ -1074,12 +1105,13 @@ def gait_table_markdown(gaits) -> str:
 
 
 def design_from_library(order: int, step_length: str, objective: str, *, maxiter: int = 50, progress: bool = True,
-                        n_random: int = 0, seed: int = 0, path=None) -> DesignResult:
+                        n_random: int = 0, seed: int = 0, path=None, executor=None) -> DesignResult:
     """Design a gait warm-started from the shipped gaits of the same step length.
 
     Starts: the shipped gait of that step length with the highest order <= ``order``
     (degree elevation keeps it exact), the requested objective first; ``n_random``
-    perturbed copies of it. The wall time is in ``result.gait.info["wall_time"]``.
+    perturbed copies of it. The wall time is in ``result.gait.info["wall_time"]``. ``executor``: see
+    :func:`design_gait`.
     """
     if step_length not in STEP_POSTURES:
         raise ValueError(f"step_length must be one of {sorted(STEP_POSTURES)}, got {step_length!r}")
@@ -1095,7 +1127,7 @@ def design_from_library(order: int, step_length: str, objective: str, *, maxiter
         raise ValueError(f"no shipped {step_length} gait of order <= {order} to start from; "
                          f"see examples/semiquad_design_all.py for designing from the thesis's tables")
     return design_gait(order, step_length, objective, starts=cands[:1], maxiter=maxiter, progress=progress,
-                       n_random=n_random, seed=seed)
+                       n_random=n_random, seed=seed, executor=executor)
 
 
 # --------------------------------------------------------------------------- drawing

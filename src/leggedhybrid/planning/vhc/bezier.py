@@ -54,14 +54,33 @@ def _contract(P, B):
     return P @ B if B.ndim <= 2 and not baseline.active() else np.tensordot(P, B, axes=(1, 0))
 
 
+_BASES: dict = {}
+
+
 def bernstein(n: int, s, derivative: int = 0):
     """Bernstein basis b_{i,n}(s), i = 0..n (rows), or its ``derivative``-th derivative in s.
 
     b_{i,n}(s) = C(n, i) (1 - s)^(n-i) s^i (Hareide Appendix B; (52) misprints n - i as n - 1).
+    The bases of the last few hundred (n, s, derivative) are kept (read-only): a design's finite
+    differences move the control points, not the angles the shapes are evaluated at.
     """
     if not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"order n must be a non-negative integer, got {n!r}")
     s = np.asarray(s)
+    if s.dtype != float or baseline.active():
+        return _bernstein(n, s, derivative)
+    key = (n, derivative, s.shape, s.tobytes())          # float only (checked above)
+    b = _BASES.get(key)
+    if b is None:
+        b = _bernstein(n, s, derivative)
+        b.setflags(write=False)
+        if len(_BASES) >= 512:
+            _BASES.pop(next(iter(_BASES)))
+        _BASES[key] = b
+    return b
+
+
+def _bernstein(n: int, s, derivative: int):
     if derivative == 0:
         i = np.arange(n + 1).reshape((-1,) + (1,) * s.ndim)
         c = np.array([comb(n, j) for j in range(n + 1)], dtype=float).reshape(i.shape)
@@ -71,7 +90,7 @@ def bernstein(n: int, s, derivative: int = 0):
     if n == 0:
         return np.zeros((1,) + s.shape, dtype=np.result_type(s, float))
     # d/ds b_{i,n} = n (b_{i-1,n-1} - b_{i,n-1})
-    low = bernstein(n - 1, s, derivative - 1)
+    low = _bernstein(n - 1, s, derivative - 1)
     zero = np.zeros((1,) + low.shape[1:], dtype=low.dtype)
     return n * (np.concatenate([zero, low]) - np.concatenate([low, zero]))
 

@@ -131,8 +131,7 @@ def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60,
         if ok:
             scale = max(abs(problem.evaluate(xf).objective), 1e-6)
             fast = not baseline.active()
-            scaled = GaitProblem(lambda z: (lambda e: Evaluation(e.objective / scale, e.eq, e.ineq, e.info))(
-                problem.evaluate(z)), problem.lower, problem.upper, problem.names, problem.fd_step)
+            scaled = problem.scaled(scale)
             history = []
             res = optimize(scaled, [xf], maxiter=maxiter, progress=progress, desc=label, polish=polish,
                            eq_tol=1e-9, history=history, stall=STALL if fast else None)

@@ -36,10 +36,37 @@ class Evaluation:
     info: dict = field(default_factory=dict)
 
 
-class GaitProblem:
-    """``evaluate(x) -> Evaluation`` with bounds; evaluations and Jacobians are cached by x."""
+def _normalised(ev) -> Evaluation:
+    return Evaluation(float(ev.objective), np.atleast_1d(np.asarray(ev.eq, float)),
+                      np.atleast_1d(np.asarray(ev.ineq, float)), ev.info)
 
-    def __init__(self, evaluate: Callable, lower, upper, names=None, fd_step: float = 1e-7):
+
+def _fd_columns(evaluate, x, cols, steps):
+    """Worker task of :meth:`GaitProblem.jacobians`: (objective, eq, ineq) at x + h_j e_j for the columns
+    ``cols``. The point x itself is evaluated first, so an evaluator that caches its parts (the phases of
+    a gait cycle) re-solves only what a column changes, as in the serial loop."""
+    evaluate(x)
+    out = []
+    for j, h in zip(cols, steps):
+        xp = x.copy()
+        xp[j] += h
+        e = _normalised(evaluate(xp))
+        out.append((e.objective, e.eq, e.ineq))
+    return out
+
+
+class GaitProblem:
+    """``evaluate(x) -> Evaluation`` with bounds; evaluations and Jacobians are cached by x.
+
+    ``executor`` (a ``concurrent.futures.Executor``: a process pool, a Dask client's executor)
+    spreads the forward-difference columns of :meth:`jacobians` over ``chunks`` tasks (default:
+    the pool's worker count, else the CPU count) and this process; ``evaluate`` must then pickle (a module-level
+    function or a picklable object's method), which is checked here, before any work starts.
+    The columns are the same numbers as the serial loop's.
+    """
+
+    def __init__(self, evaluate: Callable, lower, upper, names=None, fd_step: float = 1e-7, *,
+                 executor=None, chunks: int | None = None):
         self._evaluate = evaluate
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
@@ -50,6 +77,25 @@ class GaitProblem:
         self._cache: dict = {}
         self._jac: dict = {}
         self.nfev = 0
+        self.executor = executor
+        if executor is not None:
+            import pickle
+            try:
+                pickle.dumps(evaluate)
+            except Exception as exc:
+                raise TypeError(f"executor: evaluate must pickle to reach the workers ({exc}); pass a "
+                                f"module-level function or a picklable object's method, or executor=None") from None
+            if chunks is None:
+                import os
+                chunks = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+            if not (isinstance(chunks, (int, np.integer)) and chunks >= 1):
+                raise ValueError(f"chunks must be an integer >= 1, got {chunks!r}")
+        self.chunks = None if chunks is None else int(chunks)
+
+    def scaled(self, scale: float, lower=None, upper=None) -> "GaitProblem":
+        """The same problem with the objective divided by ``scale`` (and optionally tighter bounds);
+        its evaluations and Jacobians are this problem's (computed once, on the executor if any)."""
+        return _Scaled(self, scale, self.lower if lower is None else lower, self.upper if upper is None else upper)
 
     @property
     def size(self) -> int:
@@ -60,37 +106,51 @@ class GaitProblem:
         key = x.tobytes()
         ev = self._cache.get(key)
         if ev is None:
-            ev = self._evaluate(x)
-            ev = Evaluation(float(ev.objective), np.atleast_1d(np.asarray(ev.eq, float)),
-                            np.atleast_1d(np.asarray(ev.ineq, float)), ev.info)
+            ev = _normalised(self._evaluate(x))
             self.nfev += 1
             if len(self._cache) > 4096:
                 self._cache.clear()
             self._cache[key] = ev
         return ev
 
-    def jacobians(self, x):
-        """Forward-difference (d objective, d eq, d ineq) at x, one evaluation per variable."""
+    def jacobians(self, x, upper=None):
+        """Forward-difference (d objective, d eq, d ineq) at x, one evaluation per variable (stepping
+        inward at ``upper``, default the problem's upper bound); the columns on the executor if any."""
         x = np.asarray(x, dtype=float)
-        key = x.tobytes()
+        upper = self.upper if upper is None else np.asarray(upper, dtype=float)
+        key = x.tobytes() + upper.tobytes()
         if key in self._jac:
             return self._jac[key]
         e0 = self.evaluate(x)
         n = x.size
-        go = np.zeros(n)
-        ge = np.zeros((e0.eq.size, n))
-        gi = np.zeros((e0.ineq.size, n))
-        for j in range(n):
-            h = self.fd_step * max(1.0, abs(x[j]))
-            # step inward at an upper bound
-            if x[j] + h > self.upper[j]:
-                h = -h
-            xp = x.copy()
-            xp[j] += h
-            ej = self.evaluate(xp)
-            go[j] = (ej.objective - e0.objective) / h
-            ge[:, j] = (ej.eq - e0.eq) / h
-            gi[:, j] = (ej.ineq - e0.ineq) / h
+        h = self.fd_step * np.maximum(1.0, np.abs(x))
+        h = np.where(x + h > upper, -h, h)           # step inward at an upper bound
+        def here(js):
+            out = []
+            for j in js:
+                xp = x.copy()
+                xp[j] += h[j]
+                ej = self.evaluate(xp)
+                out.append((ej.objective, ej.eq, ej.ineq))
+            return out
+        if self.executor is None:
+            cols = here(range(n))
+        else:
+            # round-robin (the columns of early phases re-solve the whole cycle): one share per task and
+            # one computed here meanwhile, where x and its phases are cached already
+            k = min(self.chunks + 1, n)
+            parts = [list(range(i, n, k)) for i in range(k)]
+            futures = [self.executor.submit(_fd_columns, self._evaluate, x, p, h[p]) for p in parts[1:]]
+            cols = [None] * n
+            for j, c in zip(parts[0], here(parts[0])):
+                cols[j] = c
+            for p, f in zip(parts[1:], futures):
+                for j, c in zip(p, f.result()):
+                    cols[j] = c
+            self.nfev += n - len(parts[0])
+        go = np.array([(c[0] - e0.objective) / h[j] for j, c in enumerate(cols)])
+        ge = np.array([(c[1] - e0.eq) / h[j] for j, c in enumerate(cols)]).reshape(n, e0.eq.size).T
+        gi = np.array([(c[2] - e0.ineq) / h[j] for j, c in enumerate(cols)]).reshape(n, e0.ineq.size).T
         if len(self._jac) > 64:
             self._jac.clear()
         self._jac[key] = (go, ge, gi)
@@ -101,6 +161,58 @@ class GaitProblem:
         max_eq = float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0
         min_ineq = float(np.min(ev.ineq)) if ev.ineq.size else 0.0
         return max_eq, min_ineq, bool(max_eq <= eq_tol and min_ineq >= ineq_tol and np.isfinite(ev.objective))
+
+
+class _Scaled(GaitProblem):
+    """A view of ``base`` with the objective divided by ``scale`` and its own bounds (:meth:`GaitProblem.scaled`)."""
+
+    def __init__(self, base: GaitProblem, scale: float, lower, upper):
+        super().__init__(None, lower, upper, base.names, base.fd_step)
+        self.base, self.scale = base, float(scale)
+
+    def evaluate(self, x) -> Evaluation:
+        e = self.base.evaluate(x)
+        return Evaluation(e.objective / self.scale, e.eq, e.ineq, e.info)
+
+    def jacobians(self, x, upper=None):
+        go, ge, gi = self.base.jacobians(x, self.upper if upper is None else upper)
+        return go / self.scale, ge, gi
+
+    @property
+    def nfev(self):
+        return self.base.nfev
+
+    @nfev.setter
+    def nfev(self, value):
+        pass
+
+
+class _Phase1(GaitProblem):
+    """The phase-1 problem of :func:`boxed_slsqp` on ``base``: variables (x, t), minimise t subject to
+    eq(x) = 0 and ineq(x) + t >= 0; evaluations and Jacobians are ``base``'s."""
+
+    def __init__(self, base: GaitProblem, lower, upper):
+        super().__init__(None, lower, upper, list(base.names) + ["t"], base.fd_step)
+        self.base = base
+
+    def evaluate(self, z) -> Evaluation:
+        e = self.base.evaluate(z[:-1])
+        return Evaluation(float(z[-1]), e.eq, e.ineq + z[-1], e.info)
+
+    def jacobians(self, z, upper=None):
+        go, ge, gi = self.base.jacobians(z[:-1], (self.upper if upper is None else upper)[:-1])
+        n = z.size
+        unit = np.zeros(n)
+        unit[-1] = 1.0
+        return unit, np.hstack([ge, np.zeros((ge.shape[0], 1))]), np.hstack([gi, np.ones((gi.shape[0], 1))])
+
+    @property
+    def nfev(self):
+        return self.base.nfev
+
+    @nfev.setter
+    def nfev(self, value):
+        pass
 
 
 @io.register
@@ -403,15 +515,12 @@ def boxed_slsqp(problem: GaitProblem, x0, *, feasibility_only: bool = False, rad
         hi = np.minimum(problem.upper, x + r)
         try:
             if feasible:
-                sub = GaitProblem(lambda z: (lambda e: Evaluation(e.objective / scale, e.eq, e.ineq, e.info))(
-                    problem.evaluate(z)), lo, hi, problem.names, problem.fd_step)
+                sub = problem.scaled(scale, lo, hi)
                 res, _ = _slsqp(sub, x, inner, 1e-12, None)
                 xn = res.x
             else:
                 t0 = max(0.0, v) + 1e-3
-                sub = GaitProblem(lambda z: (lambda e: Evaluation(z[-1], e.eq, e.ineq + z[-1], e.info))(
-                    problem.evaluate(z[:-1])), np.append(lo, -target), np.append(hi, max(1.0, 2 * t0)),
-                    list(problem.names) + ["t"], problem.fd_step)
+                sub = _Phase1(problem, np.append(lo, -target), np.append(hi, max(1.0, 2 * t0)))
                 res, _ = _slsqp(sub, np.append(x, t0), inner, 1e-12, None)
                 xn = res.x[:-1]
         except (ValueError, np.linalg.LinAlgError):

@@ -56,9 +56,28 @@ def _gauss_legendre(n: int):
     return (x + 1) / 2, w / 2
 
 
+_BASES: dict = {}
+
+
 def _chebT(x, K):
     """Chebyshev polynomials T_0..T_{K-1} at x (N,), as an (N, K) array, without a Python loop
-    inside [-1, 1] (T_k = cos(k arccos x)); the three-term recurrence outside (extrapolation)."""
+    inside [-1, 1] (T_k = cos(k arccos x)); the three-term recurrence outside (extrapolation).
+    The last few hundred are kept (read-only): a design's finite differences evaluate phases whose
+    intervals they do not move on the same points again."""
+    if baseline.active():
+        return _chebvander(x, K)
+    key = (K, x.dtype.str, x.tobytes())
+    T = _BASES.get(key)
+    if T is None:
+        T = _chebvander(x, K)
+        T.setflags(write=False)
+        if len(_BASES) >= 512:
+            _BASES.pop(next(iter(_BASES)))
+        _BASES[key] = T
+    return T
+
+
+def _chebvander(x, K):
     ax = np.abs(x)
     if np.all(ax <= 1.0 + 1e-12):                # round-off at the ends is not extrapolation
         return np.cos(np.outer(np.arccos(np.clip(x, -1.0, 1.0)), np.arange(K)))
