@@ -163,7 +163,19 @@ class GaitProblem:
         return max_eq, min_ineq, bool(max_eq <= eq_tol and min_ineq >= ineq_tol and np.isfinite(ev.objective))
 
 
-class _Scaled(GaitProblem):
+class _View(GaitProblem):
+    """A problem derived from ``base`` (its evaluations, Jacobians and count of evaluations)."""
+
+    @property
+    def nfev(self):
+        return self.base.nfev
+
+    @nfev.setter
+    def nfev(self, value):
+        pass
+
+
+class _Scaled(_View):
     """A view of ``base`` with the objective divided by ``scale`` and its own bounds (:meth:`GaitProblem.scaled`)."""
 
     def __init__(self, base: GaitProblem, scale: float, lower, upper):
@@ -178,16 +190,8 @@ class _Scaled(GaitProblem):
         go, ge, gi = self.base.jacobians(x, self.upper if upper is None else upper)
         return go / self.scale, ge, gi
 
-    @property
-    def nfev(self):
-        return self.base.nfev
 
-    @nfev.setter
-    def nfev(self, value):
-        pass
-
-
-class _Phase1(GaitProblem):
+class _Phase1(_View):
     """The phase-1 problem of :func:`boxed_slsqp` on ``base``: variables (x, t), minimise t subject to
     eq(x) = 0 and ineq(x) + t >= 0; evaluations and Jacobians are ``base``'s."""
 
@@ -205,14 +209,6 @@ class _Phase1(GaitProblem):
         unit = np.zeros(n)
         unit[-1] = 1.0
         return unit, np.hstack([ge, np.zeros((ge.shape[0], 1))]), np.hstack([gi, np.ones((gi.shape[0], 1))])
-
-    @property
-    def nfev(self):
-        return self.base.nfev
-
-    @nfev.setter
-    def nfev(self, value):
-        pass
 
 
 @io.register
