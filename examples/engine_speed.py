@@ -16,6 +16,7 @@ Prints, for the compass gait of Sobotka 2.3.1 and 3.3:
 """
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -109,6 +110,7 @@ def generated_file():
 
 
 if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     print("compass gait (Sobotka 2.3.1, 3.3): the engine's paths against the previous ones")
     chart_dynamics()
     passive_step()
