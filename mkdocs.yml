@@ -60,6 +60,7 @@ plugins:
 
 hooks:
   - docs/hooks/gallery.py
+  - docs/hooks/rst_roles.py      # :func:`x` in docstrings as code (and links for full paths)
 
 markdown_extensions:
   - admonition
@@ -83,6 +84,7 @@ nav:
   - Getting started:
       - Tutorial: tutorial.md
       - Writing a robot: writing_a_robot.md
+      - Vocabulary: vocabulary.md
       - Gallery: gallery.md
       - Reproduced results: reproduction.md
   - Robots:

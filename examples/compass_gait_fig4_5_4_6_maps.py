@@ -124,7 +124,7 @@ def main(argv=None) -> int:
             A, W = grid(0.1, 1.0, 0.1), grid(3.0, 12.0, 1.0)
         ex = make_executor(args)
         try:
-            m = stability_map(A, W, executor=ex, method=args.method)
+            m = stability_map(A, W, executor=ex, jacobian_method=args.method)
         finally:
             if ex is not None and hasattr(ex, "shutdown"):
                 ex.shutdown()

@@ -246,10 +246,10 @@ def test_seven_modes_and_the_transitions_of_fig_2_15(robot):
 
 def test_the_participation_law_would_allow_toe_to_heel(robot):
     """Only the collision law (2.40) of the whole sole (landing_law="thesis") keeps toe <-> heel out."""
-    pairs = {(e.source, e.target) for e in robot.mode_graph(landing_law="participation")}
+    pairs = {(e.source, e.target) for e in robot.mode_graph(impact_law="participation")}
     assert ("toe_ref", "heel_ref") in pairs and ("heel_other", "toe_other") in pairs
     with pytest.raises(ValueError, match="landing_law"):
-        robot.hybrid_system(landing_law="elastic")
+        robot.hybrid_system(impact_law="elastic")
 
 
 def test_symmetries_are_exact_involutions_that_map_the_modes(robot):

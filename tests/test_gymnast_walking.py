@@ -90,7 +90,7 @@ def thesis_plan():
 @pytest.mark.slow
 def test_a_seed_by_simulation_leads_to_the_same_plan(thesis_plan):
     """3.5 "Hopping": periodic solutions found just by simulation; Newton from there finds the same step."""
-    pl = plan_walking(0.72, 1.9, 0.4, method="none", planned=False)
+    pl = plan_walking(0.72, 1.9, 0.4, jacobian_method="none", planned=False)
     assert pl.success
     np.testing.assert_allclose(pl.p, thesis_plan.p, atol=1e-8)
 
@@ -219,7 +219,7 @@ FEASIBLE_SEED = [1.063393008855337, 1.5280876818355131, 2.216853370063277, 1.570
 def test_a_feasible_gait_is_a_fixed_point_of_the_hybrid_models_poincare_map():
     """(0.56, 1.9, 0.4): every check holds (ZMP inside the 0.18 m sole in stable support, ...), and the hybrid
     model started on the plan comes back to it after one step with the planned events (4.3.3)."""
-    pl = plan_walking(*FEASIBLE, p0=FEASIBLE_SEED, method="none", planned=False, marches=0)
+    pl = plan_walking(*FEASIBLE, p0=FEASIBLE_SEED, jacobian_method="none", planned=False, marches=0)
     assert pl.success and pl.residual < 1e-9, pl.message
     assert pl.feasible, pl.message
     assert 0 <= pl.info["min_zmp"] and pl.info["max_zmp"] <= 0.18

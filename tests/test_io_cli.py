@@ -177,3 +177,107 @@ def test_semiquad_simulate_command_runs_one_cycle_of_a_shipped_gait(tmp_path, ca
         assert (out / name).stat().st_size > 1000 or name == "summary.json"
     back = lh.io.load(out / "simulation.npz")
     np.testing.assert_array_equal(back.section_errors, d["section_errors"])
+
+
+# ------------------------------------------------------------------ one JSON path: io.plain / io.plain_fields
+def _results():
+    """One instance of every result class whose ``to_json`` goes through ``io.plain_fields`` (synthetic values:
+    numpy scalars, complex eigenvalues, NaN, tuples, nested dataclasses: what the conversions must keep)."""
+    from leggedhybrid.analysis.metrics import GaitMetrics
+    from leggedhybrid.studies.compass_gait import CompassGaitPlan
+    from leggedhybrid.studies.gymnast import GymnastWalkingPlan
+    from leggedhybrid.studies.gymnast_hop import HopCycle
+    from leggedhybrid.studies.monoped import MonopedPlan
+    from leggedhybrid.studies.semiquad_robustness import Run
+    ev = np.array([0.5 + 0.1j, 0.5 - 0.1j, 0.2])
+    gm = GaitMetrics(np.float64(1.5), 0.3, 0.8, np.bool_(True), True, -0.01, False, 0.0, 0.4, 0.3, 2.0)
+    return {
+        "Run": Run("a", {"1": 0.1}, "completed", "ok", 3, [np.float64(1e-3), 2e-3], np.bool_(True), 3.2, 5, 1.5,
+                   [("hind", 0.1, 0.0)], {"t": np.linspace(0, 1, 70), "phase": np.arange(70)}),
+        "MonopedPlan": MonopedPlan(1.0, 2.0, 2, "b", True, "m", 0.1, 0.2, t1=0.5, eigenvalues=ev,
+                                   flags={"zmp_inside": np.bool_(True), "contact": False}, min_zmp=-0.1, max_zmp=0.1),
+        "HopCycle": HopCycle(np.array([1.0, 2, 3]), np.zeros(10), 1.2, 1e-9, ev, 0.6, ev, 1e-6, ("a", "b"), 0.1, 0.2,
+                             0.7, {"friction": np.bool_(True)}, {"min_Ry": np.float64(0.5)}, 4, "msg"),
+        "CompassGaitPlan": CompassGaitPlan(1.0, 2.0, True, "m", {"beta0": 3.0}, ev, 0.6, np.array([1.0, 2]), True, gm,
+                                           1e-9, 1),
+        "GymnastWalkingPlan": GymnastWalkingPlan(1.0, 2.0, 0.4, True, "m", p=np.arange(13.0), residual=1e-9,
+                                                 flags={"a": np.bool_(True)}, info={"x": np.float64(0.2)},
+                                                 eigenvalues=ev, eigenvalues_sensitivity=ev, eigenvalues_planned=ev),
+        "GaitMetrics": gm,
+    }
+
+
+def _assert_identical(a, b, where="result"):
+    import dataclasses
+    a, b = (v.item() if isinstance(v, np.generic) else v for v in (a, b))   # io writes numpy scalars as numbers
+    assert type(a) is type(b), where
+    if dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            _assert_identical(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape, where
+        np.testing.assert_array_equal(a, b, err_msg=where)
+    elif isinstance(a, dict):
+        assert list(a) == list(b), where
+        for k in a:
+            _assert_identical(a[k], b[k], f"{where}[{k!r}]")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _assert_identical(x, y, f"{where}[{i}]")
+    else:
+        assert a == b or (a != a and b != b), where          # NaN == NaN here
+
+
+@pytest.mark.parametrize("name", list(_results()))
+@pytest.mark.parametrize("suffix", [".json", ".npz"])
+def test_every_result_class_round_trips_exactly(name, suffix, tmp_path):
+    obj = _results()[name]
+    _assert_identical(lh.io.load(lh.io.save(obj, tmp_path / f"r{suffix}")), obj, name)
+
+
+@pytest.mark.parametrize("name", list(_results()))
+def test_to_json_is_plain_json_and_agrees_with_the_fields(name):
+    """Every ``to_json`` is plain JSON (no numpy types left: the standard encoder takes it) and states the
+    fields' values: eigenvalues as [re, im] pairs, the numbers unchanged."""
+    obj = _results()[name]
+    d = obj.to_json()
+    def kinds(v):
+        if isinstance(v, dict):
+            return set().union({type(k) for k in v}, *(kinds(x) for x in v.values()))
+        if isinstance(v, list):
+            return set().union({list}, *(kinds(x) for x in v))
+        return {type(v)}
+    assert kinds(d) <= {dict, list, str, int, float, bool, type(None)}, kinds(d)   # plain types, not numpy's
+    json.dumps(d)
+    if hasattr(obj, "eigenvalues"):
+        np.testing.assert_array_equal([complex(*v) for v in d["eigenvalues"]], obj.eigenvalues)
+    for k, v in d.items():
+        if k in getattr(obj, "__dataclass_fields__", {}) and isinstance(v, (int, float, str)) and v == v:
+            assert v == getattr(obj, k), k
+
+
+def test_plain_converts_and_rejects():
+    d = lh.io.plain({"c": 1 + 2j, "t": (np.int64(3), np.float32(0.5)), "a": np.array([[1, 2]]), "n": np.nan})
+    assert d["c"] == [1.0, 2.0] and d["t"] == [3, 0.5] and d["a"] == [[1, 2]] and d["n"] != d["n"]
+    assert lh.io.plain({"n": np.inf}, strict=True) == {"n": None}
+    with pytest.raises(TypeError, match="object"):
+        lh.io.plain(object())
+    with pytest.raises(ValueError, match="no field"):
+        lh.io.plain_fields(_results()["GaitMetrics"], exclude=("nope",))
+
+
+def test_the_cli_json_keys_of_the_result_classes():
+    """The keys each ``to_json`` (the CLI's --json) prints: renamed, split and merged fields included."""
+    r = _results()
+    assert set(r["Run"].to_json()) == set(r["Run"].__dataclass_fields__) - {"trace"}
+    assert {"checks", "details", "stable", "physical"} <= set(r["HopCycle"].to_json())
+    assert not {"flags", "info", "x", "settle_hops"} & set(r["HopCycle"].to_json())
+    w = r["GymnastWalkingPlan"].to_json()
+    assert w["t2"] == 2.0 and w["beta0"] == [3.0, 4, 5, 6, 7] and w["beta_dot0"] == [8.0, 9, 10, 11, 12]
+    assert "p" not in w and w["checks"] == {"a": True}
+    m = r["MonopedPlan"].to_json()
+    assert m["t1_fraction"] == pytest.approx(0.5 / (np.pi / 2.0)) and m["zmp_inside"] is True
+    assert {"min_zmp", "max_zmp", "support_share"} <= set(m) and "flags" not in m and "motion" not in m
+    c = r["CompassGaitPlan"].to_json()
+    assert c["beta0"] == 3.0 and c["peak_torque"] == 2.0 and "friction_coefficient" not in c and "metrics" not in c

@@ -259,7 +259,7 @@ def test_bad_inputs_name_the_argument(robot):
     with pytest.raises(ValueError, match="m_f"):
         monoped(m_f=-1)
     with pytest.raises(ValueError, match="landing_law"):
-        robot.hybrid_system(landing_law="elastic")
+        robot.hybrid_system(impact_law="elastic")
     with pytest.raises(ValueError, match="edge"):
         robot.upright_equilibrium("middle")
     with pytest.raises(ValueError, match="A must"):

@@ -206,7 +206,7 @@ def test_plan_gait_falls_back_to_continuation_where_walking_does_not_settle():
     from leggedhybrid.studies import plan_gait
     with pytest.raises(PoincareMapError):
         ActuatedCompassGait(0.2, 4.5).seed_by_iteration(steps=30)
-    plan = plan_gait(0.2, 4.5, method="central", polish=False)
+    plan = plan_gait(0.2, 4.5, jacobian_method="central", polish=False)
     assert plan.success and plan.residual < 1e-8
     assert abs(plan.params["beta0"] - np.pi) > 0.05       # a real step, not the trivial beta0 = pi
 

@@ -243,7 +243,7 @@ def test_touchdown_theta_and_start_posture(sq):
     with pytest.raises(ValueError, match="blend"):
         sq.touchdown(q0, np.zeros(5), 1, blend=2.0)
     with pytest.raises(ValueError, match="model"):
-        sq.touchdown(q0, np.zeros(5), 1, model="elastic")
+        sq.touchdown(q0, np.zeros(5), 1, impact_law="elastic")
 
 
 # ------------------------------------------------------------------------------ Appendix A (velocity-preserving)

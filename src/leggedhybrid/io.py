@@ -5,6 +5,11 @@ written with ``repr`` (shortest exact form), complex numbers as ``[re, im]``,
 numpy arrays with dtype and shape, nested dataclasses, lists, tuples and dicts.
 
     lh.io.save(result, "gait.json");  same = lh.io.load("gait.json")
+
+The other JSON, the readable view a result's ``to_json()`` and the CLI's ``--json``
+print (not for reloading), goes through :func:`plain` and :func:`plain_fields` here too:
+every conversion of numpy values, complex numbers and non-finite floats to JSON
+lives in this module.
 """
 from __future__ import annotations
 
@@ -15,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["save", "load", "register", "to_jsonable", "from_jsonable", "FORMAT_VERSION"]
+__all__ = ["save", "load", "register", "to_jsonable", "from_jsonable", "plain", "plain_fields", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 _REGISTRY: dict[str, type] = {}
@@ -113,6 +118,50 @@ def from_jsonable(doc):
     if doc.get("version", 0) > FORMAT_VERSION:
         raise ValueError(f"file format version {doc.get('version')} is newer than this library's {FORMAT_VERSION}")
     return _decode(doc["data"], None)
+
+
+def plain(obj, *, strict: bool = False):
+    """``obj`` as plain JSON types: the readable view behind every ``to_json()`` and the CLI's ``--json``.
+
+    numpy scalars -> Python numbers, arrays and tuples -> (nested) lists, complex numbers -> ``[re, im]``,
+    a dataclass -> its ``to_json()`` if it has one, else :func:`plain_fields`. With ``strict`` every
+    non-finite float (NaN, inf: "not computed") becomes ``None``, so ``json.dumps(..., allow_nan=False)``
+    accepts the result. Lossy (arrays lose dtype and shape, tuples become lists): :func:`save` is the
+    exact form.
+    """
+    if isinstance(obj, dict):
+        return {(k.item() if isinstance(k, np.generic) else k): plain(v, strict=strict) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v, strict=strict) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist(), strict=strict)
+    if isinstance(obj, np.generic):
+        return plain(obj.item(), strict=strict)
+    if isinstance(obj, bool) or obj is None or isinstance(obj, (int, str)):
+        return obj
+    if isinstance(obj, float):
+        return None if strict and not np.isfinite(obj) else obj
+    if isinstance(obj, complex):
+        return [plain(obj.real, strict=strict), plain(obj.imag, strict=strict)]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        view = getattr(obj, "to_json", None)
+        return plain(view() if callable(view) else plain_fields(obj), strict=strict)
+    raise TypeError(f"cannot write an object of type {type(obj).__name__} as JSON")
+
+
+def plain_fields(obj, *, exclude=(), rename=None, strict: bool = False) -> dict:
+    """The fields of dataclass ``obj`` (in declaration order, without ``exclude`` and those not saved), keys
+    renamed by ``rename`` ({field: key}), values through :func:`plain`: the whole body of a ``to_json()``
+    that only filters or renames fields (a ``to_json`` must not call ``plain(self)``, which calls it)."""
+    if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
+        raise TypeError(f"plain_fields needs a dataclass instance, got {type(obj).__name__}")
+    rename = rename or {}
+    names = {f.name for f in dataclasses.fields(obj)}
+    unknown = (set(exclude) | set(rename)) - names
+    if unknown:
+        raise ValueError(f"{type(obj).__name__} has no field(s) {sorted(unknown)} (fields: {sorted(names)})")
+    return {rename.get(f.name, f.name): plain(getattr(obj, f.name), strict=strict) for f in dataclasses.fields(obj)
+            if f.name not in exclude and f.metadata.get("save", True)}
 
 
 def save(obj, path) -> Path:

@@ -36,7 +36,7 @@ class GaitMetrics:
     peak_torque: float
 
     def to_json(self) -> dict:
-        return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v)) for k, v in self.__dict__.items()}
+        return io.plain_fields(self)
 
 
 def gait_metrics(robot, mode: str, controller, t, X, *, stance_point: str, swing_point: str | None = None,

@@ -172,8 +172,9 @@ class PoincareMap:
     def __call__(self, z) -> np.ndarray:
         return self.evaluate(z).z
 
-    def jacobian(self, z, method: str = "central", eps: float = 1e-5) -> np.ndarray:
-        """DP at z: ``"central"`` differences (4.14) or ``"sensitivity"`` (monodromy, 4.10)."""
+    def jacobian(self, z, method: str = "sensitivity", eps: float = 1e-5) -> np.ndarray:
+        """DP at z: ``"sensitivity"`` (monodromy, 4.10; the library's one default) or ``"central"``
+        differences (4.14, step ``eps``)."""
         z = np.asarray(z, dtype=float)
         if method == "sensitivity":
             return self.evaluate(z, sensitivity=True).jacobian

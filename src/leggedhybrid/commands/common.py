@@ -22,20 +22,10 @@ def param(text: str):
 
 
 def json_safe(obj):
-    """obj with every non-finite float (NaN, inf: "not computed") as None, so the output is strict JSON."""
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if np.isfinite(obj) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.ndarray):
-        return json_safe(obj.tolist())
-    return obj
+    """obj as strict JSON (non-finite floats, "not computed", as None): :func:`leggedhybrid.io.plain` with
+    ``strict=True``, the one conversion every command's output goes through."""
+    from .. import io
+    return io.plain(obj, strict=True)
 
 
 def emit(obj, as_json: bool, lines):

@@ -5,6 +5,7 @@ import json
 import time
 
 from .common import (add_executor_arguments, describe_executor, emit, executor_from_args, fmt_eig, grid,
+                     json_safe,
                      output_folder, param, shutdown_executor)
 
 ORDER = 10
@@ -101,7 +102,7 @@ def _start(text):
 
 def cmd_plan(args) -> int:
     from ..studies import plan_gait
-    plan = plan_gait(args.A, args.omega, method=args.jacobian, progress=not args.json)
+    plan = plan_gait(args.A, args.omega, jacobian_method=args.jacobian, progress=not args.json)
     if not plan.success:
         raise ValueError(f"no periodic step found for A={args.A}, omega={args.omega}: {plan.message}")
     d = plan.to_json()
@@ -148,7 +149,7 @@ def cmd_stability_map(args) -> int:
                "friction_feasible": int((m.stable & m.friction_feasible).sum()),
                "best": None if best is None else {"A": best[0], "omega": best[1], "max_abs_eigenvalue": best[2]},
                "files": [str(data), str(f1), str(f2)]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=1, allow_nan=False))
     emit(summary, args.json, [
         f"stability map {len(A)} x {len(W)} in {wall:.1f} s ({ran_on['workers']} worker(s), {ran_on['executor']})",
         f"  solved {summary['solved']}, stable {summary['stable']}, stable and feasible "

@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from .common import (add_executor_arguments, describe_executor, emit, executor_from_args, fmt_eig, grid,
+                     json_safe,
                      output_folder, shutdown_executor)
 
 ORDER = 20
@@ -173,7 +174,7 @@ def _plan_line(pl):
 
 def cmd_plan(args) -> int:
     from ..studies.monoped import plan_rocking
-    plans = plan_rocking(args.A, args.omega, args.phases, method=args.jacobian)
+    plans = plan_rocking(args.A, args.omega, args.phases, jacobian_method=args.jacobian)
     out = {"A": args.A, "omega": args.omega, "phases": args.phases, "solutions": [pl.to_json() for pl in plans]}
     lines = [f"monoped, beta_d = pi/2 + {args.A:g} sin({args.omega:g} t), K_P = 100, K_D = 10 sqrt 2, "
              f"{args.phases}-phase problem (Sobotka 3.4.{args.phases})"]
@@ -211,7 +212,7 @@ def cmd_stability_map(args) -> int:
                 files = [str(saved)]
             else:
                 t0 = time.perf_counter()
-                m = stability_map(A, W, phases, family, executor=ex, progress=not args.json, method=args.jacobian)
+                m = stability_map(A, W, phases, family, executor=ex, progress=not args.json, jacobian_method=args.jacobian)
                 wall = time.perf_counter() - t0
                 files = [str(io.save(m, saved))]
             fig, _ = map_figure(m, title=title)
@@ -229,7 +230,7 @@ def cmd_stability_map(args) -> int:
                                      "files": files}
     finally:
         shutdown_executor(ex)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=1, allow_nan=False))
     lines = []
     for name, s in summary["maps"].items():
         lines += [f"{MAPS[name][2]}: {len(A)} x {len(W)} grid in {s['wall_time_s']:.1f} s "
@@ -290,8 +291,9 @@ def register(sub):
     p.add_argument("--omega", type=float, default=7.0, help="frequency omega [rad/s]")
     p.add_argument("--phases", type=int, choices=[1, 2], default=1,
                    help="1: tilting only (3.4.1, two families), 2: stable support then tilting (3.4.2)")
-    p.add_argument("--jacobian", choices=["central", "sensitivity"], default="central",
-                   help="DP by central differences (as the thesis) or trajectory sensitivities (4.10)")
+    p.add_argument("--jacobian", choices=["sensitivity", "central"], default="sensitivity",
+                   help="DP by trajectory sensitivities (4.10) or central differences (as the thesis, (4.14)); "
+                        "default sensitivity")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_plan)
     p = mos.add_parser("stability-map", help="stability and feasibility over an (A, omega) grid (Figs. 4.8, "
@@ -301,7 +303,8 @@ def register(sub):
                    help=f"comma-separated maps among {list(MAPS)} (default type2,support)")
     p.add_argument("--A-values", default="0.05:0.35:0.05", help="START:STOP:STEP (default 0.05:0.35:0.05)")
     p.add_argument("--omega-values", default="0.5:7:0.5", help="START:STOP:STEP (default 0.5:7:0.5)")
-    p.add_argument("--jacobian", choices=["central", "sensitivity"], default="central")
+    p.add_argument("--jacobian", choices=["sensitivity", "central"], default="sensitivity",
+                   help="DP by trajectory sensitivities (4.10) or central differences (4.14); default sensitivity")
     p.add_argument("--reuse", action="store_true",
                    help="reload OUT/map_NAME.npz where it exists (same grid) and only redraw the figures")
     add_executor_arguments(p)

@@ -21,7 +21,7 @@ For every declared mode with touching points C the library builds
   higher tread below the riser's top (the point would go through the step's face, e.g. a
   scuffing swing foot) is ``unmodelled_contact``, any other crossing changes nothing.
 
-A robot with feet may declare the option ``landing_law`` (``system_options``): under
+A robot with feet may declare the option ``impact_law`` (``system_options``; formerly ``landing_law``): under
 ``"thesis"`` the landing of a tilting foot's other edge lands the whole sole with the
 collision law (2.40) (:func:`sole_landing_reset`), so a tilt about one edge never turns
 directly into a tilt about the other (Figs. 2.13, 2.15); ``"participation"`` keeps the
@@ -43,6 +43,7 @@ import numpy as np
 from ..hybrid.section import Section
 from ..hybrid.system import HybridSystem, Mode, Reset, Transition
 from ..mechanics.impact import impact_law
+from ._compat import renamed_keywords
 
 __all__ = ["derive", "name", "impact_reset", "liftoff_reset", "push_reset", "impact_section", "groups",
            "sole_landing_reset", "tilting_foot", "Edge", "edges", "LANDING_LAWS"]
@@ -111,8 +112,21 @@ def _landing_refused(robot, t, x, points):
     return None
 
 
-#: values of the ``landing_law`` option of a robot's ``hybrid_system`` (see :func:`sole_landing_reset`)
-LANDING_LAWS = ("thesis", "participation")
+#: values of the ``impact_law`` option of a robot's ``hybrid_system`` (see :func:`sole_landing_reset`)
+IMPACT_LAWS = ("thesis", "participation")
+LANDING_LAWS = IMPACT_LAWS          # the former name
+
+
+def system_defaults(robot) -> dict:
+    """The robot's ``system_options``, a former ``landing_law`` key (a robot declared before the rename) read
+    as ``impact_law`` with a DeprecationWarning."""
+    opts = dict(robot.system_options)
+    if "landing_law" in opts:
+        import warnings
+        warnings.warn(f"{type(robot).__name__}.system_options: the key 'landing_law' is deprecated, use 'impact_law'",
+                      DeprecationWarning, stacklevel=3)
+        opts.setdefault("impact_law", opts.pop("landing_law"))
+    return opts
 
 
 def tilting_foot(robot, mode, point):
@@ -134,7 +148,7 @@ def sole_landing_reset(robot, mode, foot):
     As in the thesis (2.3.2, "Reinitialization"), the whole sole is assumed to take part
     even if the next phase tilts again: stable support is then taken for an instant, and
     the ZMP or normal-force guards of the support mode fire on entry. So a tilt never
-    turns directly into a tilt about the other edge. The option ``landing_law=
+    turns directly into a tilt about the other edge. The option ``impact_law=
     "participation"`` of ``hybrid_system`` uses the impact with the participation check
     instead (:func:`impact_reset`), which can.
     """
@@ -142,7 +156,7 @@ def sole_landing_reset(robot, mode, foot):
     target = robot.mode_for_contacts(pts)
     if target is None:
         raise ValueError(f"{robot.name}: the sole of {foot.name!r} landing from mode {mode!r} gives the contact "
-                         f"set {list(pts)}, which is not a declared mode (landing_law='thesis' needs one)")
+                         f"set {list(pts)}, which is not a declared mode (impact_law='thesis' needs one)")
     dyn = robot.dynamics(target)
     landing = tuple(e for e in foot.edges if e not in robot.contact_mode(mode).points)
 
@@ -333,7 +347,7 @@ def _touchdown_edges(robot, tr, options):
     m, p = tr.source, tr.points[0]
     C = tuple(robot.contact_mode(m).points)
     foot = tilting_foot(robot, m, p)
-    if foot is not None and options.get("landing_law") == "thesis":
+    if foot is not None and options.get("impact_law") == "thesis":
         pts = tuple(dict.fromkeys(C + tuple(foot.edges)))
         return [Edge(tr.name, tr.kind, m, robot.mode_for_contacts(pts), None, pts)]
     # the landing point always takes part (it approaches, the others rest); points of the mode may be
@@ -350,6 +364,7 @@ def _touchdown_edges(robot, tr, options):
     return out
 
 
+@renamed_keywords(landing_law="impact_law")
 def edges(robot, **options) -> list[Edge]:
     """The graph of :meth:`Robot.hybrid_system` as its possible outcomes (``robot.mode_graph()``).
 
@@ -357,11 +372,11 @@ def edges(robot, **options) -> list[Edge]:
     touchdown of point p from a mode with contact set C has one per contact set the impact
     with the participation check (2.19) can leave: p with any subset of C, and, for a foot
     edge, the other edge of that foot landing with it (a flat landing); under
-    ``landing_law="thesis"`` the end of a tilt has the one outcome of (2.40). A set that no
+    ``impact_law="thesis"`` the end of a tilt has the one outcome of (2.40). A set that no
     declared mode (nor its relabelling by an exact symmetry) holds is ``unmodelled_contact``
     (a double support the robot does not model). Pushes are scheduled, not part of the graph.
     """
-    opts = {**robot.system_options, **options}
+    opts = {**system_defaults(robot), **options}
     out = []
     for tr in robot.hybrid_system(**options).transitions:
         if tr.kind == "touchdown":

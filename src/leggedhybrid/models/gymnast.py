@@ -42,7 +42,7 @@ contact situation outside these seven ends a simulation as
 (:mod:`leggedhybrid.models.graph`): landing on a toe, heel or flat sole (impact
 (2.19) with the participation check); the ZMP reaching a foot edge (2.24)
 starts tilting; the tilt angle returning to zero (the other edge landing) ends
-it with the collision law (2.40) applied to the whole sole (``landing_law=
+it with the collision law (2.40) applied to the whole sole (``impact_law=
 "thesis"``, the default, so there is no direct toe <-> heel transition); a
 vanishing normal force (2.32) lifts the foot off; the other foot landing from
 any support of one foot exchanges the feet if the old foot leaves the ground
@@ -104,7 +104,7 @@ class Gymnast(Robot):
         ContactMode("heel_other", -3, ("heel2",), "other foot tilted on its heel"),
     )
     fall_points = ("hip", "knee1", "knee2", "top_toe1", "top_heel1", "top_toe2", "top_heel2")
-    system_options = {"landing_law": "thesis"}
+    system_options = {"impact_law": "thesis"}
     skeleton = (("toe1", "heel1"), ("heel1", "top_heel1"), ("top_heel1", "top_toe1"), ("top_toe1", "toe1"),
                 ("ankle1", "knee1"), ("knee1", "hip"), ("hip", "knee2"), ("knee2", "ankle2"),
                 ("toe2", "heel2"), ("heel2", "top_heel2"), ("top_heel2", "top_toe2"), ("top_toe2", "toe2"))

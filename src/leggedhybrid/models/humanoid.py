@@ -151,7 +151,7 @@ class Humanoid(Robot):
         ContactMode("heel_ref", 3, ("heel1",), "support foot tilted on its heel (the back edge)"),
     )
     fall_points = ("hip", "knee1", "knee2", "shoulder", "elbow", "hand", "head", "top_toe1", "top_heel1")
-    system_options = {"landing_law": "thesis"}
+    system_options = {"impact_law": "thesis"}
     skeleton = (("toe1", "heel1"), ("heel1", "top_heel1"), ("top_heel1", "top_toe1"), ("top_toe1", "toe1"),
                 ("ankle1", "knee1"), ("knee1", "hip"), ("hip", "knee2"), ("knee2", "ankle2"),
                 ("toe2", "heel2"), ("heel2", "top_heel2"), ("top_heel2", "top_toe2"), ("top_toe2", "toe2"),

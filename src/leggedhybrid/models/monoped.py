@@ -75,7 +75,7 @@ class Monoped(Robot):
         ContactMode("tilt_right", 3, ("right_edge",), "tilting on the right edge"),
     )
     fall_points = ("link_com",)
-    system_options = {"landing_law": "thesis"}
+    system_options = {"impact_law": "thesis"}
     skeleton = (("left_edge", "right_edge"), ("right_edge", "top_right"), ("top_right", "top_left"),
                 ("top_left", "left_edge"), ("joint", "link_com"))
     mass_points = ("foot_com", "link_com")
@@ -176,14 +176,15 @@ class Monoped(Robot):
 
     # ------------------------------------------------------------ hooks
     def check_options(self, options):
-        if options["landing_law"] not in ("thesis", "participation"):
-            raise ValueError(f"landing_law must be 'thesis' or 'participation', got {options['landing_law']!r}")
+        if options["impact_law"] not in ("thesis", "participation"):
+            raise ValueError(f"impact_law (formerly landing_law) must be 'thesis' or 'participation', "
+                             f"got {options['impact_law']!r}")
 
     def touchdown_reset(self, mode, point, options):
-        """Landing from a tilt: ``landing_law="thesis"`` lands the whole sole with the collision law (2.40);
+        """Landing from a tilt: ``impact_law="thesis"`` lands the whole sole with the collision law (2.40);
         ``"participation"`` uses the impact law with the participation check of 2.2.2 (an edge
         that would pull is released, so the landing may continue directly on the other edge)."""
-        if options["landing_law"] == "participation" or not mode.startswith("tilt"):
+        if options["impact_law"] == "participation" or not mode.startswith("tilt"):
             return super().touchdown_reset(mode, point, options)
 
         def reset(t, x, u):

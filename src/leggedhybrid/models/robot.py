@@ -22,6 +22,7 @@ from ..mechanics.chart import Chart
 from ..mechanics.impact import framed_jacobians
 from ..mechanics.terrain import as_terrain
 from . import graph
+from ._compat import renamed_keywords
 from .declare import Foot, Geometry, Parameter, Symmetry, UndeclaredSymbol, symbols_for
 
 __all__ = ["Robot", "SymmetryMap", "Push"]
@@ -455,8 +456,8 @@ class Robot:
 
     def touchdown_reset(self, mode: str, point: str, options: dict):
         """Hook: the reset of a touchdown; default the impact with the participation check, and, when the
-        robot's option ``landing_law`` is ``"thesis"``, the landing of a tilting foot's sole (2.40)."""
-        if options.get("landing_law") == "thesis":
+        robot's option ``impact_law`` is ``"thesis"``, the landing of a tilting foot's sole (2.40)."""
+        if options.get("impact_law") == "thesis":
             foot = graph.tilting_foot(self, mode, point)
             if foot is not None:
                 return graph.sole_landing_reset(self, mode, foot)
@@ -483,25 +484,30 @@ class Robot:
         return graph.impact_section(self, **{**self.section, **options})
 
     # ------------------------------------------------------------ hybrid
+    @renamed_keywords(landing_law="impact_law")
     def mode_graph(self, **options) -> list:
         """The hybrid graph as data: every possible outcome of every derived transition
         (:class:`~leggedhybrid.models.graph.Edge`: transition, kind, source, target or terminal status,
         contact set), under the options of :meth:`hybrid_system`. See :func:`leggedhybrid.models.graph.edges`."""
         return graph.edges(self, **options)
 
+    @renamed_keywords(landing_law="impact_law")
     def hybrid_system(self, controller=None, *, pushes=(), **options) -> HybridSystem:
         """The hybrid model derived from the contact modes under ``controller(t, x, mode) -> u``.
 
         ``pushes``: :class:`Push` impulses applied at given times. Other keyword
-        arguments are the robot's ``system_options``.
+        arguments are the robot's ``system_options`` (a robot with feet: ``impact_law``,
+        formerly ``landing_law``).
         """
-        unknown = sorted(set(options) - set(self.system_options))
+        defaults = graph.system_defaults(self)
+        unknown = sorted(set(options) - set(defaults))
         if unknown:
             raise ValueError(f"unknown option(s) {unknown} for {self.name}.hybrid_system; "
-                             f"valid: {sorted(self.system_options)}")
-        opts = {**self.system_options, **options}
-        if "landing_law" in opts and opts["landing_law"] not in graph.LANDING_LAWS:
-            raise ValueError(f"landing_law must be one of {list(graph.LANDING_LAWS)}, got {opts['landing_law']!r}")
+                             f"valid: {sorted(defaults)}")
+        opts = {**defaults, **options}
+        if "impact_law" in opts and opts["impact_law"] not in graph.IMPACT_LAWS:
+            raise ValueError(f"impact_law (formerly landing_law) must be one of {list(graph.IMPACT_LAWS)}, "
+                             f"got {opts['impact_law']!r}")
         self.check_options(opts)
         for p in pushes:
             if not isinstance(p, Push):

@@ -37,6 +37,7 @@ import numpy as np
 import sympy as sp
 
 from ..mechanics import Body, ContactMode
+from ._compat import renamed_keywords
 from .declare import Geometry, Parameter, Symmetry
 from .robot import Robot
 
@@ -242,10 +243,11 @@ class SemiQuad(Robot):
         sol = np.linalg.solve(K, rhs)
         return sol[:7], sol[7:]
 
-    def touchdown_map(self, sign: int, model: str = "inelastic", blend: float = 1.0):
+    @renamed_keywords(model="impact_law")
+    def touchdown_map(self, sign: int, impact_law: str = "inelastic", blend: float = 1.0):
         """The swing-foot touchdown followed by F^{2-3} (``sign=+1``) or F^{4-1} (``sign=-1``), (47)-(48).
 
-        ``model``: ``"inelastic"`` the no-slip impact (27)-(30) as the thesis writes it, the
+        ``impact_law`` (formerly ``model``): ``"inelastic"`` the no-slip impact (27)-(30) as the thesis writes it, the
         old stance foot free whatever its velocity; ``"physical"`` the same impact with the
         participation check (if the old stance foot would be driven into the ground it takes
         part, both feet end at rest, and it is released afterwards); ``"velocity_preserving"``
@@ -256,18 +258,20 @@ class SemiQuad(Robot):
         from .touchdown import Touchdown
         if sign not in (1, -1):
             raise ValueError(f"sign must be +1 (F^2-3) or -1 (F^4-1), got {sign!r}")
-        if model not in TOUCHDOWN_MODELS:
-            raise ValueError(f"model must be 'inelastic', 'physical' or 'velocity_preserving', got {model!r}")
-        key = (sign, model, float(blend))
+        if impact_law not in TOUCHDOWN_MODELS:
+            raise ValueError(f"impact_law (formerly model) must be 'inelastic', 'physical' or 'velocity_preserving', "
+                             f"got {impact_law!r}")
+        key = (sign, impact_law, float(blend))
         cache = self.__dict__.setdefault("_touchdowns", {})
         if key not in cache:
             offset = None if sign == 1 else np.array([-2 * np.pi, 0, 0, 0, 0])    # F^{4-1}: q1 + ... - pi
-            cache[key] = Touchdown(self, "stance", "swing_foot", "swap", TOUCHDOWN_MODELS[model], offset, blend)
+            cache[key] = Touchdown(self, "stance", "swing_foot", "swap", TOUCHDOWN_MODELS[impact_law], offset, blend)
         return cache[key]
 
-    def touchdown(self, q5, qd5, sign: int, model: str = "inelastic", blend: float = 1.0):
+    @renamed_keywords(model="impact_law")
+    def touchdown(self, q5, qd5, sign: int, impact_law: str = "inelastic", blend: float = 1.0):
         """Swing-foot touchdown at stance-chart state (q5, qd5) and the swap F^{2-3}/F^{4-1} (see touchdown_map)."""
-        return self.touchdown_map(sign, model, blend)(q5, qd5)
+        return self.touchdown_map(sign, impact_law, blend)(q5, qd5)
 
     def angular_momentum(self, q7, qd7, about) -> float:
         """Angular momentum of all links about the fixed point ``about`` (2,)."""

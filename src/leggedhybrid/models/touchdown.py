@@ -7,7 +7,7 @@ landing foot becomes the stance foot) and the gait continues in the same chart:
 
     z+ = to_minimal(S(Delta(to_full(z-)))) + offset
 
-with ``model`` choosing the impact Delta:
+with ``impact_law`` (formerly ``model``) choosing the impact Delta:
 
 * ``"physical"`` — the inelastic impact with the participation check (Sobotka 2.2.2):
   if the old stance point would be driven into the ground it takes part (a
@@ -30,10 +30,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mechanics.impact import impact_law
+from ._compat import renamed_keywords
 
-__all__ = ["Touchdown", "TouchdownResult", "post_impact_slope", "release_directions", "MODELS"]
+__all__ = ["Touchdown", "TouchdownResult", "post_impact_slope", "release_directions", "IMPACT_LAWS", "MODELS"]
 
-MODELS = ("physical", "free", "velocity_preserving")
+#: values of ``Touchdown(impact_law=...)``
+IMPACT_LAWS = ("physical", "free", "velocity_preserving")
+MODELS = IMPACT_LAWS        # the former name
 
 
 @dataclass
@@ -58,20 +61,26 @@ class TouchdownResult:
     old_velocity: np.ndarray
     old_lifts: bool
     participating: tuple
-    model: str
+    impact_law: str
     landing_velocity: np.ndarray
+
+    @property
+    def model(self) -> str:
+        """The former name of :attr:`impact_law`."""
+        return self.impact_law
 
 
 class Touchdown:
     """The touchdown of ``point`` from ``mode`` of ``robot`` and the relabelling ``symmetry`` (see module doc)."""
 
-    def __init__(self, robot, mode: str, point: str, symmetry: str, model: str = "physical", offset=None,
+    @renamed_keywords(model="impact_law")
+    def __init__(self, robot, mode: str, point: str, symmetry: str, impact_law: str = "physical", offset=None,
                  blend: float = 1.0):
-        if model not in MODELS:
-            raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+        if impact_law not in IMPACT_LAWS:
+            raise ValueError(f"impact_law (formerly model) must be one of {IMPACT_LAWS}, got {impact_law!r}")
         if not 0.0 <= blend <= 1.0:
             raise ValueError(f"blend must lie in [0, 1], got {blend!r}")
-        self.robot, self.model, self.blend = robot, model, float(blend)
+        self.robot, self.impact_law, self.blend = robot, impact_law, float(blend)
         self.ground_tol = 1e-6           # how far from the ground the landing point may be (a step: more)
         self.chart = robot.chart(mode)
         self.mode, self.point = self.chart.mode, point
@@ -90,9 +99,21 @@ class Touchdown:
         cm = robot.compiled
         self._i_new, self._i_old = cm.point_index(point), cm.point_index(self.old)
 
-    def with_model(self, model: str, blend: float | None = None) -> "Touchdown":
-        return Touchdown(self.robot, self.mode, self.point, self.symmetry.name, model, self.offset,
+    @property
+    def model(self) -> str:
+        """The former name of :attr:`impact_law`."""
+        return self.impact_law
+
+    def with_impact_law(self, impact_law: str, blend: float | None = None) -> "Touchdown":
+        """The same touchdown under another impact law (and ``blend``)."""
+        return Touchdown(self.robot, self.mode, self.point, self.symmetry.name, impact_law, self.offset,
                          self.blend if blend is None else blend)
+
+    def with_model(self, model: str, blend: float | None = None) -> "Touchdown":
+        """Deprecated: :meth:`with_impact_law`."""
+        import warnings
+        warnings.warn("Touchdown.with_model() is deprecated, use with_impact_law()", DeprecationWarning, stacklevel=2)
+        return self.with_impact_law(model, blend)
 
     def _point_velocity(self, J, i, qd):
         return J[2 * i: 2 * i + 2] @ qd
@@ -117,13 +138,13 @@ class Touchdown:
         v_land = self._point_velocity(J, self._i_new, Qd)
         zeros = np.zeros(2, dtype=np.result_type(Qd, float))
         old_imp = zeros
-        if self.model == "physical":
+        if self.impact_law == "physical":
             res = r.impact(x, [self.point])
             qd_imp = res.qd_plus
             imp = res.impulse.get(self.point, zeros)
             old_imp = res.impulse.get(self.old, zeros)
             participating = res.participating if res.consistent else ("inconsistent",)
-        elif self.model == "free":
+        elif self.impact_law == "free":
             M = r.compiled.mass_matrix(Q, r.p)
             qd_imp, imp = impact_law(M, J[2 * self._i_new: 2 * self._i_new + 2], Qd)
             participating = r.impact(x, [self.point]).participating
@@ -133,12 +154,12 @@ class Touchdown:
         imp, old_imp = self.blend * imp, self.blend * old_imp
         v_old = self._point_velocity(J, self._i_old, Qd_plus)
         up = bool(np.real(v_old[1]) >= -1e-12)
-        lifts = up and tuple(participating) == (self.point,) if self.model == "physical" else up
+        lifts = up and tuple(participating) == (self.point,) if self.impact_law == "physical" else up
         y = self.symmetry.apply(np.concatenate([Q, Qd_plus]))
         z = chart.to_minimal(y)
         k = chart.n
         return TouchdownResult(q, qd, chart.to_minimal(np.concatenate([Q, Qd_plus]))[k:], z[:k] + self.offset, z[k:],
-                               imp, old_imp, v_old, lifts, tuple(participating), self.model, v_land)
+                               imp, old_imp, v_old, lifts, tuple(participating), self.impact_law, v_land)
 
     def transition(self):
         """``transition(q, qd) -> (q+, qd+, info)`` for a :class:`~leggedhybrid.planning.vhc.HZDPhase` (virtual-constraint gaits)."""

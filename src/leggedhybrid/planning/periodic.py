@@ -9,7 +9,7 @@ import numpy as np
 from .. import io
 from .bvp import BVPResult, MultiPhaseBVP
 
-__all__ = ["PeriodicMotion", "solve_periodic", "continuation"]
+__all__ = ["PeriodicMotion", "PeriodicSolution", "solve_periodic", "continuation"]
 
 
 @io.register
@@ -47,6 +47,25 @@ class PeriodicMotion:
         raise ValueError(f"t={t} outside the motion [{self.phases[0].t[0]}, {self.phases[-1].t[-1]}]")
 
 
+@io.register
+@dataclass
+class PeriodicSolution:
+    """What :func:`solve_periodic` returns: the ``motion`` and the raw ``collocation`` result (the seed for
+    continuation). Unpacks like the former tuple: ``motion, raw = solve_periodic(...)``."""
+
+    motion: PeriodicMotion
+    collocation: BVPResult
+
+    def __iter__(self):
+        return iter((self.motion, self.collocation))
+
+    def __len__(self) -> int:
+        return 2
+
+    def __getitem__(self, i):
+        return (self.motion, self.collocation)[i]
+
+
 def _motion(problem: MultiPhaseBVP, res: BVPResult, inputs: dict, method: str) -> PeriodicMotion:
     times = problem.times(res.p)
     tt = np.array([t0 for t0, _ in times] + [times[-1][0] + times[-1][1]])
@@ -56,10 +75,11 @@ def _motion(problem: MultiPhaseBVP, res: BVPResult, inputs: dict, method: str) -
 
 
 def solve_periodic(problem: MultiPhaseBVP, guess, p0, inputs: dict | None = None, *, polish: bool = True,
-                   tol: float = 1e-6, max_nodes: int = 3000, **solve_options) -> tuple[PeriodicMotion, BVPResult]:
+                   tol: float = 1e-6, max_nodes: int = 3000, **solve_options) -> PeriodicSolution:
     """Collocation (solve_bvp), then a multiple-shooting polish to integration accuracy.
 
-    Returns the motion and the raw collocation result (a seed for continuation).
+    Returns a :class:`PeriodicSolution`: the ``motion`` and the raw ``collocation`` result (a seed for
+    continuation); it unpacks as ``motion, raw``.
     """
     res = problem.solve(guess, p0, tol=tol, max_nodes=max_nodes, **solve_options)
     method = "collocation"
@@ -68,7 +88,7 @@ def solve_periodic(problem: MultiPhaseBVP, guess, p0, inputs: dict | None = None
         shot = problem.shoot(res, None)
         if shot.success:
             final, method = shot, "collocation+shooting"
-    return _motion(problem, final, inputs or {}, method), res
+    return PeriodicSolution(_motion(problem, final, inputs or {}, method), res)
 
 
 def continuation(make_problem: Callable, values, guess, p0, *, progress=None, **options) -> list:

@@ -7,6 +7,7 @@ import numpy as np
 
 from .. import io
 from ..analysis.poincare import PoincareMap, find_limit_cycle
+from ..models._compat import renamed_keywords
 from ..models.compass_gait import compass_gait
 
 __all__ = ["PassiveGait", "passive_gait", "PASSIVE_START"]
@@ -52,26 +53,8 @@ class PassiveGait:
     converged: bool = True
 
     def to_json(self) -> dict:
-        """Headline numbers (complex eigenvalues as [re, im] pairs)."""
-        return {
-            "params": self.params,
-            "map": self.map,
-            "fixed_point": self.fixed_point,
-            "step_period": self.step_period,
-            "step_length": self.step_length,
-            "step_lengths": [float(v) for v in self.step_lengths],
-            "speed": self.speed,
-            "eigenvalues": [[float(v.real), float(v.imag)] for v in self.eigenvalues],
-            "max_abs_eigenvalue": self.max_abs_eigenvalue,
-            "singular_values": [float(v) for v in self.singular_values],
-            "stable": bool(self.stable),
-            "residual": self.residual,
-            "converged": bool(self.converged),
-            "settle_steps": self.settle_steps,
-            "newton_iterations": self.newton_iterations,
-            "found_by": self.found_by,
-            "continuation_steps": self.continuation_steps,
-        }
+        """Headline numbers (complex eigenvalues as [re, im] pairs; not the chart point ``z``)."""
+        return io.plain_fields(self, exclude=("z",))
 
 
 def _passive_map(robot, stride: bool):
@@ -92,15 +75,16 @@ def _continuation_params(target: dict, s: float) -> dict:
     return out
 
 
+@renamed_keywords(jacobian="jacobian_method")
 def passive_gait(slope: float = DEFAULT_SLOPE, start=None, *, settle_steps: int = 200,
-                 jacobian: str = "sensitivity", continuation: bool = True, progress: bool = False,
+                 jacobian_method: str = "sensitivity", continuation: bool = True, progress: bool = False,
                  **params) -> PassiveGait:
     """Find the passive walking cycle on ``slope`` for any valid parameters.
 
     From ``start`` (a post-impact state (beta, alpha', beta') on Sigma; default a few
     degrees downhill of Goswami's cycle) the walker takes steps until successive steps
     agree to 1e-4, then Newton on the return map with DP from trajectory sensitivities
-    (or ``jacobian="central"`` differences). If that fails and no ``start`` was given,
+    (or ``jacobian_method="central"`` differences; formerly ``jacobian=``). If that fails and no ``start`` was given,
     the cycle is continued (``continuation=True``) from the default cycle (Goswami's
     parameters, slope 0.0525) to the requested parameters: lengths and the slope
     linearly (mirror-image legs stay mirror images), masses and g geometrically.
@@ -123,18 +107,18 @@ def passive_gait(slope: float = DEFAULT_SLOPE, start=None, *, settle_steps: int 
     z0 = np.asarray(PASSIVE_START if start is None else start, dtype=float)
     found_by, nsteps = "start", 0
     try:
-        lc = find_limit_cycle(pmap, z0, settle_steps=settle_steps, jacobian_method=jacobian)
+        lc = find_limit_cycle(pmap, z0, settle_steps=settle_steps, jacobian_method=jacobian_method)
     except (PoincareMapError, LimitCycleError) as exc:
         if start is not None or not continuation:
             raise LimitCycleError(f"no passive cycle from start={z0.tolist()}: {exc}"
                                   + ("" if start is not None else "; try continuation=True or another start")) from exc
         base = compass_gait(slope=DEFAULT_SLOPE)
-        z_base = find_limit_cycle(_passive_map(base, False), np.asarray(PASSIVE_START), jacobian_method=jacobian).z
+        z_base = find_limit_cycle(_passive_map(base, False), np.asarray(PASSIVE_START), jacobian_method=jacobian_method).z
 
         def pmap_at(s):
             return _passive_map(compass_gait(**_continuation_params(robot.params, s)), stride)
         try:
-            lc, path = continue_limit_cycle(pmap_at, z_base, progress=progress, jacobian_method=jacobian,
+            lc, path = continue_limit_cycle(pmap_at, z_base, progress=progress, jacobian_method=jacobian_method,
                                             desc="passive gait continuation")
         except LimitCycleError as exc2:
             raise LimitCycleError(f"no passive cycle for {robot!r}: the walk from {z0.tolist()} failed ({exc}) and "
@@ -282,11 +266,12 @@ class ActuatedCompassGait:
             guess = self.guess_from_parameters(p0)
         return solve_periodic(self.problem(), guess, p0, self.inputs, polish=polish, tol=tol)
 
-    def polish(self, motion, method: str = "sensitivity"):
+    @renamed_keywords(method="jacobian_method")
+    def polish(self, motion, jacobian_method: str = "sensitivity"):
         """Newton on the Poincaré map (4.15) from a collocation solution: (motion, LimitCycle).
 
         One orbit computation serves two results: the fixed point to integration accuracy
-        and DP (from the last Newton step, ``method`` "sensitivity" (4.10) or "central"
+        and DP (from the last Newton step, ``jacobian_method`` "sensitivity" (4.10) or "central"
         (4.14)). The motion returned has the polished parameters and the simulated step as
         its phase (``method`` "collocation+newton").
         """
@@ -296,7 +281,7 @@ class ActuatedCompassGait:
         p = motion.p
         pm = self.poincare_map(self.direction(p[1]))
         z0 = np.array([p[1], p[2], p[3], p[0]])
-        lc = find_limit_cycle(pm, z0, settle_steps=0, tol=1e-11, jacobian_method=method, max_newton=6,
+        lc = find_limit_cycle(pm, z0, settle_steps=0, tol=1e-11, jacobian_method=jacobian_method, max_newton=6,
                               raise_on_failure=False, jacobian_at_solution=False)
         if not lc.converged:
             return motion, lc
@@ -312,13 +297,14 @@ class ActuatedCompassGait:
                                   motion.problem, {**motion.extra, "collocation_params": motion.params})
         return polished, lc
 
-    def stability(self, motion, method: str = "sensitivity"):
-        """Eigenvalues of DP (4.14) at the planned step's fixed point."""
+    @renamed_keywords(method="jacobian_method")
+    def stability(self, motion, jacobian_method: str = "sensitivity"):
+        """Eigenvalues of DP (4.14) at the planned step's fixed point (DP by ``jacobian_method``)."""
         from ..analysis import stability
         p = motion.p
         pm = self.poincare_map(self.direction(p[1]))
         z = np.array([p[1], p[2], p[3], p[0]])
-        return stability(pm.jacobian(z, method)), z
+        return stability(pm.jacobian(z, jacobian_method)), z
 
     def metrics(self, motion, samples: int = 201):
         """Contact force, friction ratio, scuffing, speed and peak torque of the planned step."""
@@ -352,19 +338,10 @@ class CompassGaitPlan:
     analysis_error: str = ""
 
     def to_json(self) -> dict:
-        m = self.metrics
-        out = {"A": self.A, "omega": self.omega, "success": self.success, "message": self.message,
-               **self.params,
-               "eigenvalues": [[float(v.real), float(v.imag)] for v in self.eigenvalues],
-               "max_abs_eigenvalue": self.max_abs_eigenvalue,
-               "singular_values": [float(v) for v in self.singular_values],
-               "stable": bool(self.stable), "residual": self.residual, "direction": self.direction}
-        if m is not None:
-            out.update({"speed": m.speed, "step_length": m.step_length, "min_Ry": m.min_Ry,
-                        "max_friction_ratio": m.max_friction_ratio, "friction_feasible": m.friction_feasible,
-                        "contact_feasible": m.contact_feasible, "scuffing": m.scuffing,
-                        "scuffing_duration": m.scuffing_duration, "min_swing_height": m.min_swing_height,
-                        "peak_torque": m.peak_torque})
+        """The step's parameters, stability and (when computed) metrics in one flat dict."""
+        out = {**io.plain(self.params), **io.plain_fields(self, exclude=("params", "metrics", "motion", "analysis_error"))}
+        if self.metrics is not None:
+            out.update(io.plain_fields(self.metrics, exclude=("friction_coefficient",)))
         return out
 
 
@@ -372,7 +349,8 @@ class CompassGaitPlan:
 MIN_STEP_ANGLE = 1e-3
 
 
-def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity", DP=None) -> CompassGaitPlan:
+@renamed_keywords(method="jacobian_method")
+def analyse_plan(gait: ActuatedCompassGait, motion, jacobian_method: str = "sensitivity", DP=None) -> CompassGaitPlan:
     """Stability and metrics of a planned step (``DP``: already known, e.g. from :meth:`ActuatedCompassGait.polish`)."""
     if not motion.success:
         return CompassGaitPlan(gait.A, gait.omega, False, motion.message, residual=motion.residual, motion=motion)
@@ -386,7 +364,7 @@ def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity",
             from ..analysis import stability
             st = stability(DP)
         else:
-            st, _ = gait.stability(motion, method)
+            st, _ = gait.stability(motion, jacobian_method)
     except PoincareMapError as exc:   # a planned step the simulator cannot repeat (falls, double support)
         st = Stability(np.zeros(0, complex), float("nan"), np.zeros(0), False)
         error = f"stability not computed: {exc}"
@@ -395,7 +373,8 @@ def analyse_plan(gait: ActuatedCompassGait, motion, method: str = "sensitivity",
                            motion.residual, gait.direction(motion.params["beta0"]), motion, error)
 
 
-def plan_gait(A: float, omega: float, *, method: str = "sensitivity", polish: bool = True,
+@renamed_keywords(method="jacobian_method")
+def plan_gait(A: float, omega: float, *, jacobian_method: str = "sensitivity", polish: bool = True,
               progress: bool = False, **params) -> CompassGaitPlan:
     """Plan the actuated compass gait step for (A, omega) and analyse it.
 
@@ -422,12 +401,12 @@ def plan_gait(A: float, omega: float, *, method: str = "sensitivity", polish: bo
     DP = None
     if polish and not shooting and motion.success and abs(motion.params["beta0"] - np.pi) >= MIN_STEP_ANGLE:
         try:
-            polished, lc = gait.polish(motion, method)
+            polished, lc = gait.polish(motion, jacobian_method)
             if lc.converged:
                 motion, DP = polished, lc.DP
         except PoincareMapError:
             pass          # analyse_plan reports that the simulator cannot repeat the step
-    return analyse_plan(gait, motion, method, DP)
+    return analyse_plan(gait, motion, jacobian_method, DP)
 
 
 # ---------------------------------------------------------------------------
@@ -531,7 +510,7 @@ class StabilityMap:
     peak_torque: np.ndarray = None
     messages: list = None          # per grid point: why it failed or could not be analysed ("" if fine)
     friction: float = 0.8
-    method: str = "central"
+    method: str = "central"            # the jacobian_method of DP (stability_map sets it; "central": older files)
 
     @property
     def analysed(self) -> np.ndarray:
@@ -552,14 +531,16 @@ class StabilityMap:
         return float(self.A[i]), float(self.omega[j]), float(m[i, j])
 
 
+@renamed_keywords(method="jacobian_method")
 def stability_map(A_values, omega_values, *, executor=None, progress: bool = True,
-                  method: str = "central") -> StabilityMap:
-    """Plan, check and analyse every (A, omega); rows run in parallel through ``executor``."""
+                  jacobian_method: str = "sensitivity") -> StabilityMap:
+    """Plan, check and analyse every (A, omega); rows run in parallel through ``executor``; DP by
+    ``jacobian_method`` (recorded as the map's ``method``)."""
     from ..analysis.sweep import check_grid, run_tasks
     A_values = check_grid(A_values, "A_values", *A_RANGE, "rad")
     omega_values = check_grid(omega_values, "omega_values", *OMEGA_RANGE, "rad/s")
     reference, _ = ActuatedCompassGait(*REFERENCE_POINT).plan()
-    rows = run_tasks(_row_task, [(float(A), [float(w) for w in omega_values], reference, method) for A in A_values],
+    rows = run_tasks(_row_task, [(float(A), [float(w) for w in omega_values], reference, jacobian_method) for A in A_values],
                      executor=executor, progress=progress, desc="stability map rows")
     shape = (len(A_values), len(omega_values))
     out = {k: np.full(shape, np.nan) for k in ("max_abs", "speed", "min_Ry", "ratio", "scuff", "torque")}
@@ -587,4 +568,4 @@ def stability_map(A_values, omega_values, *, executor=None, progress: bool = Tru
             out["speed"][i, j], out["min_Ry"][i, j], out["ratio"][i, j] = m.speed, m.min_Ry, m.max_friction_ratio
             out["scuff"][i, j], out["torque"][i, j] = m.scuffing_duration, m.peak_torque
     return StabilityMap(A_values, omega_values, succ, out["max_abs"], eig, cf, ff, out["speed"], out["min_Ry"],
-                        out["ratio"], par, out["scuff"], out["torque"], messages, method=method)
+                        out["ratio"], par, out["scuff"], out["torque"], messages, method=jacobian_method)

@@ -54,6 +54,7 @@ from scipy.optimize import root
 
 from .. import io
 from ..control.tracking import PFLTracking
+from ..models._compat import renamed_keywords
 from ..models.gymnast import gymnast
 from ..planning.bvp import MultiPhaseBVP, Phase
 from ..planning.closed_loop import ReducedClosedLoop
@@ -671,29 +672,22 @@ class GymnastWalkingPlan:
     seconds: float = float("nan")
 
     def to_json(self) -> dict:
-        p = [float(v) for v in self.p]
-        return {"A": self.A, "omega": self.omega, "B": self.B, "success": bool(self.success), "message": self.message,
-                "t0": p[0], "t1": p[1], "t2": p[2], "beta0": p[3:8], "beta_dot0": p[8:13],
-                "residual": self.residual, "stacked_residual": self.stacked_residual,
-                "eigenvalues": [[float(v.real), float(v.imag)] for v in self.eigenvalues],
-                "max_abs_eigenvalue": self.max_abs_eigenvalue,
-                "eigenvalues_sensitivity": [[float(v.real), float(v.imag)] for v in self.eigenvalues_sensitivity],
-                "DP_difference": self.DP_difference, "stable": bool(self.stable),
-                "eigenvalues_planned": [[float(v.real), float(v.imag)] for v in self.eigenvalues_planned],
-                "max_abs_eigenvalue_planned": self.max_abs_eigenvalue_planned,
-                "replay_residual": self.replay_residual, "replay_sequence": bool(self.replay_sequence),
-                "speed": self.speed, "stable_support_ratio": self.stable_support_ratio,
-                "feasible": bool(self.feasible), "checks": {k: bool(v) for k, v in self.flags.items()},
-                "details": {k: float(v) for k, v in self.info.items()}, "seconds": self.seconds}
+        """The fields with ``p`` split into t0, t1, t2, beta0 (5), beta_dot0 (5); ``flags`` as ``checks``,
+        ``info`` as ``details``."""
+        p = io.plain(self.p)
+        out = io.plain_fields(self, exclude=("p",), rename={"flags": "checks", "info": "details"})
+        return {"t0": p[0], "t1": p[1], "t2": p[2], "beta0": p[3:8], "beta_dot0": p[8:13], **out}
 
 
-def analyse(gait: GymnastWalking, p, residual: float, message: str, method: str = "central",
+@renamed_keywords(method="jacobian_method")
+def analyse(gait: GymnastWalking, p, residual: float, message: str, jacobian_method: str = "sensitivity",
             both: bool = False, t_start: float | None = None, planned=True) -> GymnastWalkingPlan:
     """Checks and Poincaré stability of a solved step (4.3.3): with ``planned`` (True, or ``"feasible"``: only
     for a feasible plan) the eigenvalues of the planned sequence's map (:meth:`GymnastWalking.poincare_jacobian`,
     22 steps, also for an infeasible plan); then, where
-    the hybrid model repeats the plan, those of its own map by ``method`` (``"central"``, ``"sensitivity"``;
-    ``both``: the two; ``"planned"``: skip the hybrid model's DP)."""
+    the hybrid model repeats the plan, those of its own map by ``jacobian_method`` (``"central"``,
+    ``"sensitivity"``; ``both``: the two; ``"planned"``: skip the hybrid model's DP)."""
+    method = jacobian_method
     from ..analysis import PoincareMapError, stability
     t_start = time.perf_counter() if t_start is None else t_start
     kw = dict(A=gait.A, omega=gait.omega, B=gait.B)
@@ -758,18 +752,22 @@ def analyse(gait: GymnastWalking, p, residual: float, message: str, method: str 
     return plan
 
 
-def plan_walking(A: float, omega: float, B: float = 0.4, *, p0=None, method: str = "central", both: bool = False,
+@renamed_keywords(method="jacobian_method")
+def plan_walking(A: float, omega: float, B: float = 0.4, *, p0=None, jacobian_method: str = "sensitivity",
+                 both: bool = False,
                  maxfev: int = 400, marches: int = 8, parameter_set: str = "uniform", planned=True,
                  **params) -> GymnastWalkingPlan:
     """Plan the walking step at p_in = (A, omega, B), check it and compute its eigenvalues.
 
     Without ``p0`` the seed comes from simulation (:meth:`GymnastWalking.seed`). A plan that
     does not converge is returned with ``success=False`` and its residual in the message.
-    ``both``: DP by central differences and by sensitivities (and their difference).
+    ``both``: DP by central differences and by sensitivities (and their difference); ``jacobian_method``
+    as :func:`analyse`.
     """
     t_start = time.perf_counter()
+    method = jacobian_method
     if method not in ("central", "sensitivity", "planned", "none"):
-        raise ValueError(f"method must be 'central', 'sensitivity', 'planned' or 'none', got {method!r}")
+        raise ValueError(f"jacobian_method must be 'central', 'sensitivity', 'planned' or 'none', got {method!r}")
     gait = GymnastWalking(A, omega, B, parameter_set=parameter_set, **params)
     if p0 is None:
         p0 = gait.seed()
@@ -795,10 +793,10 @@ def parameter_study(variants, A: float = 0.72, omega: float = 1.9, B: float = 0.
     (A, omega, B) continued from ``p0`` (default: the plan of the set itself, seeded by simulation), with
     its feasibility, ZMP range in stable support, the planned map's max |lambda| and the speed. The
     hybrid model's own eigenvalues are not computed here (:func:`plan_walking` does)."""
-    base = plan_walking(A, omega, B, p0=p0, method="planned", parameter_set=parameter_set, planned="feasible")
+    base = plan_walking(A, omega, B, p0=p0, jacobian_method="planned", parameter_set=parameter_set, planned="feasible")
     rows = []
     for label, over in [("(the set itself)", {})] + list(dict(variants).items()):
-        pl = base if not over else plan_walking(A, omega, B, p0=base.p if base.success else p0, method="planned",
+        pl = base if not over else plan_walking(A, omega, B, p0=base.p if base.success else p0, jacobian_method="planned",
                                                 parameter_set=parameter_set, planned="feasible", **over)
         rows.append({"label": label, "params": dict(over), "solved": bool(pl.success), "residual": pl.residual,
                      "feasible": bool(pl.feasible), "failed": [k for k, v in pl.flags.items() if not v],
@@ -823,7 +821,7 @@ def _predict(p, omega_from, omega_to):
 def _point(A, omega, B, p0, method, maxfev, params):
     """Plan and analyse one grid point from p0 (None: seed by simulation); never raises."""
     try:
-        return plan_walking(A, omega, B, p0=p0, method=method, maxfev=maxfev, planned="feasible", **params)
+        return plan_walking(A, omega, B, p0=p0, jacobian_method=method, maxfev=maxfev, planned="feasible", **params)
     except (ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
         return GymnastWalkingPlan(A, omega, B, False, f"{type(exc).__name__}: {exc}")
 
@@ -901,17 +899,19 @@ class GymnastStabilityMap:
         return float(self.A[i]), float(self.omega[j]), float(m[i, j])
 
 
+@renamed_keywords(method="jacobian_method")
 def stability_map(A_values, omega_values, B: float = 0.4, *, executor=None, progress: bool = True,
-                  method: str = "planned", start: tuple | None = None, p_start=None,
+                  jacobian_method: str = "planned", start: tuple | None = None, p_start=None,
                   parameter_set: str = "uniform", **params) -> GymnastStabilityMap:
     """Plan, check and analyse every (A, omega) at constant B (Figs. 4.13, 4.14).
 
     The grid point nearest to ``start`` (default: the thesis's best gait (0.72, 1.9)) is planned from
     ``p_start`` (default: a seed by simulation), the column at its omega by continuation in A (in this
     process), then each row by continuation in omega, one task per row through ``executor`` (any
-    ``concurrent.futures.Executor``; None: here), with a progress bar. ``method``: the eigenvalues, by
+    ``concurrent.futures.Executor``; None: here), with a progress bar. ``jacobian_method``: the eigenvalues, by
     default those of the planned sequence's map (:meth:`GymnastWalking.poincare_jacobian`, 27 steps) where
     the hybrid model repeats the plan; ``"central"``/``"sensitivity"``: the hybrid model's DP (slow)."""
+    method = jacobian_method
     from ..analysis.sweep import run_tasks
     from ..models.gymnast import named_parameters
     A_values = np.asarray(A_values, float)
@@ -922,7 +922,7 @@ def stability_map(A_values, omega_values, B: float = 0.4, *, executor=None, prog
         for w in omega_values:
             check_inputs(a, w, B)
     if method not in ("central", "sensitivity", "planned"):
-        raise ValueError(f"method must be 'central', 'sensitivity' or 'planned', got {method!r}")
+        raise ValueError(f"jacobian_method must be 'central', 'sensitivity' or 'planned', got {method!r}")
     named_parameters(parameter_set)
     params = {**params, "parameter_set": parameter_set}
     A0, w0 = THESIS_BEST[0][:2] if start is None else start

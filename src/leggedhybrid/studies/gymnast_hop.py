@@ -66,6 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import io
 from ..analysis import PoincareMap, PoincareMapError, find_limit_cycle, stability
 from ..control.tracking import PFLTracking
 from ..hybrid.section import Section
@@ -175,6 +176,7 @@ class HopController:
         return (self.flight if mode == "flight" else self.ground)(t, x, mode)
 
 
+@io.register
 @dataclass
 class HopCycle:
     """The hop's limit cycle: fixed point, period, eigenvalues (two methods) and the physical checks."""
@@ -205,14 +207,10 @@ class HopCycle:
         return bool(self.flags) and all(self.flags.values())
 
     def to_json(self) -> dict:
-        c = lambda ev: [[float(v.real), float(v.imag)] for v in ev]  # noqa: E731
-        return {"period": self.period, "residual": self.residual, "z": [float(v) for v in self.z],
-                "eigenvalues": c(self.eigenvalues), "max_abs_eigenvalue": self.max_abs_eigenvalue,
-                "eigenvalues_sensitivity": c(self.eigenvalues_sensitivity), "DP_difference": self.DP_difference,
-                "stable": self.stable, "sequence": list(self.sequence), "stride": self.stride,
-                "flight_time": self.flight_time, "support_share": self.support_share,
-                "physical": self.physical, "checks": {k: bool(v) for k, v in self.flags.items()},
-                "details": {k: float(v) for k, v in self.info.items()}, "message": self.message}
+        """The headline numbers: not the full state ``x`` nor ``settle_hops``; ``flags`` as ``checks``,
+        ``info`` as ``details``, and the verdicts ``stable`` and ``physical``."""
+        out = io.plain_fields(self, exclude=("x", "settle_hops"), rename={"flags": "checks", "info": "details"})
+        return {**out, "stable": self.stable, "physical": self.physical}
 
 
 class GymnastHop:

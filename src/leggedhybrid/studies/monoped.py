@@ -28,6 +28,7 @@ from scipy.optimize import root
 from .. import io
 from ..control.tracking import PFLTracking, SineReference
 from ..control.zmp import ZMPZeroDynamics
+from ..models._compat import renamed_keywords
 from ..models.monoped import monoped
 from ..planning.bvp import MultiPhaseBVP, Phase
 from ..planning.closed_loop import ReducedClosedLoop
@@ -109,7 +110,8 @@ def family_of(phases: int, t0_fraction: float) -> str:
 class MonopedRocking:
     """The rocking monoped for one (A, omega): planning problems, checks and Poincaré map."""
 
-    def __init__(self, A: float, omega: float, Kp: float = KP, Kd: float = KD, landing_law: str = "thesis",
+    @renamed_keywords(landing_law="impact_law")
+    def __init__(self, A: float, omega: float, Kp: float = KP, Kd: float = KD, impact_law: str = "thesis",
                  **params):
         if not (np.isfinite(A) and A_RANGE[0] < A < A_RANGE[1]):
             raise ValueError(f"A must lie in (0, pi/2) rad, got {A!r}")
@@ -117,13 +119,20 @@ class MonopedRocking:
             raise ValueError(f"omega must lie in (0, 50) rad/s, got {omega!r}")
         self.A, self.omega = float(A), float(omega)
         self.robot = monoped(**params)
-        self.landing_law = landing_law
+        self.impact_law = impact_law
         self.reference = SineReference(np.pi / 2, self.A, self.omega)
         self.controller = PFLTracking(self.robot, ["beta"], self.reference, Kp, Kd)
         self.tilt = ReducedClosedLoop(self.robot, "tilt_left", self.controller)
         self.support = ReducedClosedLoop(self.robot, "support", self.controller)   # z = (beta, beta'), (2.37)
         self.half_period = np.pi / self.omega
-        self.system = self.robot.hybrid_system(self.controller, landing_law=landing_law)
+        self.system = self.robot.hybrid_system(self.controller, impact_law=impact_law)
+
+    @property
+    def landing_law(self) -> str:
+        """Deprecated: :attr:`impact_law`."""
+        import warnings
+        warnings.warn("MonopedRocking.landing_law is deprecated, use impact_law", DeprecationWarning, stacklevel=2)
+        return self.impact_law
 
     @property
     def inputs(self) -> dict:
@@ -545,26 +554,21 @@ class MonopedPlan:
     motion: object = None
 
     def to_json(self) -> dict:
-        out = {"A": self.A, "omega": self.omega, "phases": self.phases, "family": self.family,
-               "success": self.success, "message": self.message, "t0": self.t0, "t0_fraction": self.t0_fraction}
-        if self.phases == 2:
-            out["t1"] = self.t1
+        """The fields but ``motion``, with ``flags`` merged in; t1, its fraction of the half period,
+        ``support_share`` and the ZMP range only for two phases."""
+        two = self.phases == 2
+        out = io.plain_fields(self, exclude=("motion", "flags") if two else
+                              ("motion", "flags", "t1", "support_share", "min_zmp", "max_zmp"))
+        if two:
             out["t1_fraction"] = self.t1 / (np.pi / self.omega) if np.isfinite(self.t1) else float("nan")
-            out["support_share"] = self.support_share
-        out.update({"beta0": self.beta0, "beta_dot0": self.beta_dot0,
-                    "eigenvalues": [[float(v.real), float(v.imag)] for v in self.eigenvalues],
-                    "max_abs_eigenvalue": self.max_abs_eigenvalue, "stable": bool(self.stable),
-                    "poincare_ok": bool(self.poincare_ok), "replay_residual": self.replay_residual,
-                    "feasible": bool(self.feasible), **{k: bool(v) for k, v in self.flags.items()},
-                    "max_alpha": self.max_alpha, "min_Ry": self.min_Ry, "residual": self.residual})
-        if self.phases == 2:
-            out.update({"min_zmp": self.min_zmp, "max_zmp": self.max_zmp})
-        return out
+        return {**out, **io.plain({k: bool(v) for k, v in self.flags.items()})}
 
 
+@renamed_keywords(method="jacobian_method")
 def analyse(gait: MonopedRocking, motion, phases: int, family: str | None = None,
-            method: str = "central") -> MonopedPlan:
-    """Checks and Poincaré stability of a planned motion (Sobotka 4.3.2)."""
+            jacobian_method: str = "sensitivity") -> MonopedPlan:
+    """Checks and Poincaré stability of a planned motion (Sobotka 4.3.2); DP by ``jacobian_method``."""
+    method = jacobian_method
     T = gait.half_period
     if not motion.success:
         return MonopedPlan(gait.A, gait.omega, phases, family or FAMILIES[phases][0], False, motion.message,
@@ -603,9 +607,11 @@ def analyse(gait: MonopedRocking, motion, phases: int, family: str | None = None
                        stable=bool(ok and mx < 1), poincare_ok=ok, replay_residual=rr, motion=motion, **kw)
 
 
-def plan_rocking(A: float, omega: float, phases: int = 1, *, families=None, method: str = "central",
+@renamed_keywords(method="jacobian_method")
+def plan_rocking(A: float, omega: float, phases: int = 1, *, families=None, jacobian_method: str = "sensitivity",
                  **params) -> list[MonopedPlan]:
-    """Every solution family of the planning problem at (A, omega), analysed."""
+    """Every solution family of the planning problem at (A, omega), analysed (DP by ``jacobian_method``)."""
+    method = jacobian_method
     gait = MonopedRocking(A, omega, **params)
     fams = FAMILIES.get(phases)
     if fams is None:
@@ -716,16 +722,18 @@ class MonopedStabilityMap:
                 "no_return": int((s & self.feasible & ~self.poincare_ok).sum())}
 
 
+@renamed_keywords(method="jacobian_method")
 def stability_map(A_values, omega_values, phases: int = 1, family: str | None = None, *, executor=None,
-                  progress: bool = True, method: str = "central", start_omega: float | None = None,
+                  progress: bool = True, jacobian_method: str = "sensitivity", start_omega: float | None = None,
                   fresh: bool = True, fill_passes: int = 3) -> MonopedStabilityMap:
     """Plan, check and analyse every (A, omega) of one family; rows run through ``executor``.
 
     Each row is continued along omega (multiple shooting) from ``start_omega``,
     with a fresh shooting seed where the continuation breaks (``fresh``); then
     up to ``fill_passes`` flood-fill passes continue solved points into their
-    unsolved neighbours across rows. ``method`` is how DP is computed.
+    unsolved neighbours across rows. ``jacobian_method`` is how DP is computed (the map's ``method``).
     """
+    method = jacobian_method
     from ..analysis.sweep import check_grid
     A_values = check_grid(A_values, "A_values", *A_RANGE, "rad")
     omega_values = check_grid(omega_values, "omega_values", *OMEGA_RANGE, "rad/s")

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import io
 from . import semiquad as sq
 from .semiquad_hzd import full_system
 from .semiquad_transverse import CONTROLLERS, gain, transverse_gait
@@ -93,6 +94,7 @@ def closed_loop(gait, controller: str = "riccati", *, limit: float = 40.0, robot
     return Loop(gait, controller, system, sol, law, dict(G.info), limit=limit)
 
 
+@io.register
 @dataclass
 class Run:
     """One perturbed run: what was perturbed, how it ended, the section errors per cycle.
@@ -115,7 +117,7 @@ class Run:
     trace: dict | None = None
 
     def to_json(self) -> dict:
-        return {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "trace"}
+        return io.plain_fields(self, exclude=("trace",))
 
 
 class _Halt(Exception):

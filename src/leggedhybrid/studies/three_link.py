@@ -90,7 +90,7 @@ class GaitDesign:
         self.min_speed = min_speed
         self.robot = robot or three_link_walker()
         self.model = MinimalModel.from_robot(self.robot, "stance")
-        self.touchdown = Touchdown(self.robot, "stance", "swing_foot", "swap", model="physical")
+        self.touchdown = Touchdown(self.robot, "stance", "swing_foot", "swap", impact_law="physical")
         self.mid = self.N // 2
         self.swing_cols = [c for c in range(2, self.N) if c != self.mid]
         self.layout = Layout(["theta_dot0", "tau"], {"swing": len(self.swing_cols), "torso": self.N - 2})
@@ -224,7 +224,7 @@ def closed_loop(robot, gait: ThreeLinkGait, Kp=400.0, Kd=40.0):
     c = VirtualConstraint(Bezier(gait.P, gait.theta0, -gait.theta0), 0)
     model = MinimalModel.from_robot(robot, "stance")
     ctrl = VirtualConstraintController(model, {"step": c}, Kp=Kp, Kd=Kd)
-    td = Touchdown(robot, "stance", "swing_foot", "swap", model="physical")
+    td = Touchdown(robot, "stance", "swing_foot", "swap", impact_law="physical")
     system = gait_system(robot, "stance", [GaitPhase("step", td, -1, "one step")], ctrl)
     return system, c.state(gait.theta0, gait.theta_dot0)
 
