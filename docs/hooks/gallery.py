@@ -118,6 +118,9 @@ EXAMPLES = (
     Example("gymnast_hop.py", "--out {out} --fast", (
         ("gymnast_hop_snapshots.png", "a periodic hop, stick figures every 0.25 s (as Sobotka Fig. 3.14)"),),
         "A periodic hop with its Poincaré eigenvalues. About 40 s; `--gif` adds `gymnast_hop.gif`."),
+    Example("gymnast_switch.py", "--out {out}", (
+        ("gymnast_switch.png", "switching between preplanned gaits while walking (as Sobotka Fig. 4.15)"),),
+        "Gait switching with the thesis's rule between the feasible gaits of our model. About 10 s."),
     Example("gymnast_walking.py", "--out {out}", (
         ("fig_3_13_slow.png", "Sobotka Fig. 3.13: the slow walking gait"),
         ("fig_3_13_fast.png", "Sobotka Fig. 3.13: the fast walking gait")),

@@ -4,6 +4,7 @@
     leggedhybrid gymnast plan --A 0.72 --omega 1.9 --B 0.4 [--jacobian central|sensitivity|both] [--json]
     leggedhybrid gymnast stability-map --out DIR [--workers N] [--A-values ..] [--omega-values ..] [--B 0.4]
     leggedhybrid gymnast somersault|hop --out DIR [--fast] [--gif] [--json]   (our periodic hop, Fig. 3.14)
+    leggedhybrid gymnast switch --out DIR [--schedule A:OMEGA,...] [--extra 16] [--json]   (Fig. 4.15)
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import time
 import numpy as np
 
 from .common import (add_executor_arguments, describe_executor, emit, executor_from_args, fmt_eig, grid,
+                     json_safe,
                      output_folder, param, shutdown_executor)
 
 ORDER = 25
@@ -54,7 +56,7 @@ def cmd_plan(args) -> int:
     check_inputs(args.A, args.omega, args.B)               # bad input fails before any work
     named_parameters(args.parameter_set)
     both = args.jacobian == "both"
-    pl = plan_walking(args.A, args.omega, args.B, method="central" if both else args.jacobian, both=both,
+    pl = plan_walking(args.A, args.omega, args.B, jacobian_method="central" if both else args.jacobian, both=both,
                       maxfev=args.maxfev, parameter_set=args.parameter_set, **dict(args.param or []))
     out_extra = {"parameter_set": args.parameter_set}
     out = {**pl.to_json(), **out_extra}
@@ -109,7 +111,7 @@ def cmd_stability_map(args) -> int:
     workers = describe_executor(ex, args)
     t0 = time.perf_counter()
     try:
-        m = stability_map(A, W, args.B, executor=ex, progress=not args.json, method=args.jacobian,
+        m = stability_map(A, W, args.B, executor=ex, progress=not args.json, jacobian_method=args.jacobian,
                           parameter_set=args.parameter_set, p_start=p_start)
     finally:
         shutdown_executor(ex)
@@ -138,7 +140,7 @@ def cmd_stability_map(args) -> int:
     b = m.best()
     if b is not None:
         summary["best"] = {"A": b[0], "omega": b[1], "max_abs_eigenvalue": b[2]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=1, allow_nan=False))
     lines = [f"gymnast walking map (Fig. 4.13) B={args.B:g}: {len(A)} x {len(W)} grid in {wall:.1f} s "
              f"({workers['workers']} worker(s), {workers['executor']})",
              f"  solved {summary['solved']}, feasible {summary['feasible']}, infeasible {summary['infeasible']}, "
@@ -224,6 +226,54 @@ def support_figure(m):
     return fig, axes
 
 
+def _schedule(text):
+    """A:OMEGA,A:OMEGA,... as a list of (A, omega) pairs (argparse type of ``gymnast switch --schedule``)."""
+    import argparse
+    try:
+        pairs = [tuple(float(v) for v in item.split(":")) for item in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expects A:OMEGA,A:OMEGA,..., got {text!r}") from None
+    if len(pairs) < 2 or any(len(g) != 2 for g in pairs):
+        raise argparse.ArgumentTypeError(f"expects at least two gaits A:OMEGA,A:OMEGA, got {text!r}")
+    return pairs
+
+
+def cmd_switch(args) -> int:
+    """Switching between preplanned gaits (Sobotka 4.3.3, Fig. 4.15) with the gaits our model has."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from ..studies import gymnast_switch as gs
+    for A, w in args.schedule:                         # every gait known before any work or output
+        if (round(A, 10), round(w, 10)) not in gs.FEASIBLE_GAITS:
+            raise ValueError(f"--schedule: ({A:g}, {w:g}) is not a known feasible gait of our model; "
+                             f"known: {sorted(gs.FEASIBLE_GAITS)}")
+    if not args.extra > 0:
+        raise ValueError(f"--extra must be a positive time in seconds, got {args.extra}")
+    out = output_folder(args.out)
+    t0 = time.perf_counter()
+    run = gs.switching_study(args.schedule, extra=args.extra)
+    wall = time.perf_counter() - t0
+    fig, _ = gs.switching_figure(run)
+    files = [str(out / "gymnast_switch.png")]
+    fig.savefig(files[0], dpi=120)
+    d = run.to_json()
+    (out / "gymnast_switch.json").write_text(json.dumps(json_safe(d), indent=1))
+    files.append(str(out / "gymnast_switch.json"))
+    d.update({"wall_time_s": wall, "files": files})
+    last = [s["distance"] for s in run.steps if s["gait"] == len(run.gaits) - 1]
+    lines = [f"gymnast switching run (Sobotka 4.3.3, Fig. 4.15): gaits {run.gaits}, switches at t = "
+             + ", ".join(f"{t:.3f}" for t in run.times[1:]) + f" s; {run.status} ({wall:.1f} s)",
+             f"  physical {run.physical}: max |R_x|/R_y {run.max_friction_ratio:.3f} (mu {run.friction:g}), "
+             f"min R_y {run.min_normal_force:.2f} N, peak |u| {run.peak_torque:.2f} N m",
+             "  transitions as planned" if run.events_as_planned else
+             "  transitions not in the planned step: " + ", ".join(run.unplanned_events),
+             "  distance to the last gait per step: " + ", ".join(f"{v:.1e}" for v in last),
+             f"  lands in the basin of each next gait (tol 1e-3): {run.basin}",
+             *[f"  wrote {f}" for f in files]]
+    emit(d, args.json, lines)
+    return 0 if run.physical else 1
+
+
 def register(sub):
     gy = sub.add_parser("gymnast", help="gymnast robot (Sobotka 2.3.3)")
     gys = gy.add_subparsers(dest="study", required=True)
@@ -236,9 +286,9 @@ def register(sub):
     p.add_argument("--A", type=float, default=0.72, help="hip amplitude A of (3.8) [rad], in (0, pi/2)")
     p.add_argument("--omega", type=float, default=1.9, help="step frequency omega [rad/s], in (0, 20)")
     p.add_argument("--B", type=float, default=0.4, help="knee parameter B of (3.8) [rad], in [0, pi/4)")
-    p.add_argument("--jacobian", choices=("central", "sensitivity", "both", "planned"), default="central",
-                   help="the hybrid model's DP by central differences (eps 1e-4, 4.14), sensitivities (4.10), both, "
-                        "or none (planned: only the planned sequence's map, always computed)")
+    p.add_argument("--jacobian", choices=("sensitivity", "central", "both", "planned"), default="sensitivity",
+                   help="the hybrid model's DP by sensitivities (4.10, the default), central differences (eps 1e-4, "
+                        "4.14), both, or none (planned: only the planned sequence's map, always computed)")
     p.add_argument("--maxfev", type=int, default=400, help="evaluations of the 13 conditions at most")
     p.add_argument("--parameter-set", default="uniform",
                    help="named set of our choices for the unprinted parameters (docs/models/gymnast.md)")
@@ -269,3 +319,10 @@ def register(sub):
         p.add_argument("--param", type=param, action="append", metavar="NAME=VALUE", help="model parameter")
         p.add_argument("--json", action="store_true", help="print one JSON object")
         p.set_defaults(func=cmd_hop)
+    p = gys.add_parser("switch", help="switch between preplanned walking gaits while walking (4.3.3, Fig. 4.15)")
+    p.add_argument("--out", required=True, help="output folder (figure and JSON)")
+    p.add_argument("--schedule", type=_schedule, default="0.56:1.9,0.56:1.95,0.56:1.9",
+                   help="the gaits A:OMEGA,... in order, each a known feasible gait (default 0.56:1.9,0.56:1.95,0.56:1.9)")
+    p.add_argument("--extra", type=float, default=16.0, help="seconds simulated after the last switch (default 16)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_switch)
