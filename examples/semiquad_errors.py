@@ -54,7 +54,8 @@ def main(argv=None) -> int:
 
     def run(label, **kw):
         t0 = time.perf_counter()
-        sim, traj = simulate_gait(gait, return_trajectory=True, **kw)
+        sim = simulate_gait(gait, **kw)
+        traj = sim.trajectory
         runs[label] = (sim, traj)
         print(f"{label:34s} {sim.status:18s} cycles {sim.cycles_completed}/{sim.cycles}  ({time.perf_counter() - t0:.0f} s)")
         for k, (e, c, i) in enumerate(zip(sim.section_errors, sim.constraint_errors, sim.integral_errors)):

@@ -67,7 +67,8 @@ def main(argv=None) -> int:
     viz.save_figure(fig, out / f"torques_{g.name}.png", dpi=120)
     plt.close(fig)
 
-    sim, traj = simulate_gait(g, cycles=1, return_trajectory=True)
+    sim = simulate_gait(g, cycles=1)
+    traj = sim.trajectory
     print(f"{g.name}: full model under VHC control, status {sim.status}, max |y| = {sim.constraint_errors.max():.2e}, "
           f"|x_1 - x*| = {sim.section_errors[-1]:.2e}")
     world = viz.world_trajectory(traj, _robot(), "stance")

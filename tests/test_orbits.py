@@ -92,7 +92,7 @@ def test_semiquad_touchdown_is_complex_step_exact():
     sol = nominal(gait_by_name("2-energy-medium"))
     rec = sol.phases[1]
     x = np.concatenate([rec.q_minus, rec.qd_minus])
-    S = gait_system(sq, touchdown="physical")
+    S = gait_system(sq, impact_law="physical")
     reset = S.transition("touchdown23").reset
     out = reset(0.0, x + 1e-30j * np.eye(10)[3], np.zeros(4)).x
     assert np.iscomplexobj(out) and np.any(np.imag(out) != 0)

@@ -353,7 +353,7 @@ def test_symmetries_are_checked_when_the_robot_is_built():
 def test_semiquad_gait_graph_keeps_the_transitions_of_hareide_44():
     """The four-phase model built by the generic gait layer has the transitions the hand-wired one had."""
     from leggedhybrid.studies.semiquad import gait_system
-    S = gait_system(lh.models.semiquad(), touchdown="physical")
+    S = gait_system(lh.models.semiquad(), impact_law="physical")
     got = {t.name: (t.source, t.target, t.direction, t.terminal) for t in S.transitions}
     want = {"shift12": ("phase1", "phase2", -1, None), "touchdown23": ("phase2", None, -1, None),
             "early23": ("phase1", None, -1, None), "shift34": ("phase3", "phase4", 1, None),

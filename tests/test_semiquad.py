@@ -444,6 +444,11 @@ def test_full_model_follows_a_designed_gait(shipped):
     assert vhc.event_times[-1] == pytest.approx(g.T_tot, abs=1e-6)
     ff = simulate_gait(g, controller="feedforward", cycles=1)
     assert ff.cycles_completed == 1 and ff.constraint_errors.max() < 1e-6
+    # one return type: the hybrid trajectory rides along (not saved); the former tuple form warns
+    assert [e.transition for e in vhc.trajectory.events] == vhc.events
+    with pytest.warns(DeprecationWarning, match="trajectory"):
+        res, traj = simulate_gait(g, controller="vhc", cycles=1, return_trajectory=True)
+    assert traj is res.trajectory
 
 
 def test_a_design_pickles_as_its_arguments_and_its_jacobian_runs_on_workers():

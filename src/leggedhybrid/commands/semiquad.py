@@ -202,10 +202,10 @@ def cmd_simulate(args) -> int:
     if args.q5_offset:
         offsets[4] = args.q5_offset
     t0 = time.perf_counter()
-    sim, traj = simulate_gait(gait, controller=args.controller, cycles=args.cycles,
-                              delta_theta_dot=args.delta_theta_dot, q_offsets=offsets, return_trajectory=True)
+    sim = simulate_gait(gait, controller=args.controller, cycles=args.cycles,
+                        delta_theta_dot=args.delta_theta_dot, q_offsets=offsets)
     wall = time.perf_counter() - t0
-    files = simulation_figures(gait, sim, traj, out, gif=args.gif)
+    files = simulation_figures(gait, sim, sim.trajectory, out, gif=args.gif)
     data = io.save(sim, out / "simulation.npz")
     summary = sim.to_json()
     summary.update({"wall_time_s": wall, "files": [str(f) for f in files] + [str(data)]})
@@ -245,8 +245,9 @@ def register(sub):
     sqs = sq.add_subparsers(dest="study", required=True)
     p = sqs.add_parser("appendix-a", help="every gait of Appendix A under the physical and the velocity-preserving "
                                           "touchdown, beside the thesis's T_tot")
-    p.add_argument("--touchdown", nargs="+", choices=["velocity_preserving", "inelastic"],
-                   default=["velocity_preserving", "inelastic"], help="touchdown models (default both)")
+    p.add_argument("--impact-law", "--touchdown", dest="touchdown", nargs="+", choices=["velocity_preserving", "inelastic"],
+                   default=["velocity_preserving", "inelastic"],
+                   help="impact laws of the touchdowns (default both; --touchdown is the former name)")
     p.add_argument("--gaits", nargs="+", default=None, metavar="ID",
                    help="only these gaits of Appendix A, e.g. 2-velocity-long (default all 18)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -32,6 +32,7 @@ import numpy as np
 from .. import io
 from ..analysis.cycle import cycle_metrics
 from ..hybrid.system import HybridSystem
+from ..models._compat import renamed_keywords
 from ..models.semiquad import START_POSTURE, START_THETA, TORQUE_LIMIT, SemiQuad, semiquad
 from ..models.touchdown import post_impact_slope
 from ..planning.vhc import Bezier, MinimalModel, VirtualConstraint, bezier_from_ends, elevate
@@ -170,46 +171,14 @@ class SemiQuadGait:
         return checks
 
     def to_json(self) -> dict:
-        """The headline numbers as plain JSON (the CLI's ``design --json``)."""
-        return {
-            "name": self.name, "order": self.order, "step_length_name": self.step_length_name,
-            "objective": self.objective, "touchdown": self.touchdown, "source": self.source,
-            "P": [np.asarray(p).tolist() for p in self.P],
-            "bezier_intervals": np.asarray(self.bezier_intervals).tolist(),
-            "theta0": self.theta0, "theta_dot0": self.theta_dot0,
-            "theta_e1": self.theta_e1, "theta_e3": self.theta_e3,
-            "switch_thetas": np.asarray(self.switch_thetas).tolist(),
-            "durations": np.asarray(self.durations).tolist(),
-            "T_tot": self.T_tot, "periodicity_residual": self.periodicity_residual,
-            "invariance_residual": self.invariance_residual, "peak_torque": self.peak_torque,
-            "step_length": self.step_length, "speed": self.speed, "energy": self.energy,
-            "cost_of_transport": self.cost_of_transport, "froude": self.froude,
-            "theta_dot_after_impacts": np.asarray(self.theta_dot_after_impacts).tolist(),
-            "landing_speeds": np.asarray(self.landing_speeds).tolist(),
-            "impulses": np.asarray(self.impulses).tolist(),
-            "min_swing_clearance": self.min_swing_clearance, "min_normal_force": self.min_normal_force,
-            "max_friction_ratio": self.max_friction_ratio, "impact_friction_ratio": self.impact_friction_ratio,
-            "min_normal_force_over_weight": self.min_normal_force_over_weight,
-            "complete": self.complete, "message": self.message,
-            "info": _jsonable(self.info),
-        }
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    return obj
+        """The headline numbers as plain JSON (the CLI's ``design --json``): every field, and the normal-force margin."""
+        return {**io.plain_fields(self), "min_normal_force_over_weight": self.min_normal_force_over_weight}
 
 
 # --------------------------------------------------------------------------- phases
+@renamed_keywords(touchdown="impact_law")
 def gait_phases(robot: SemiQuad, *, P=None, design=None, order=None, theta_e1, theta_e3, step_posture,
-                touchdown="inelastic", theta0=START_THETA, start_posture=START_POSTURE, search_limits=(None, None),
+                impact_law="inelastic", theta0=START_THETA, start_posture=START_POSTURE, search_limits=(None, None),
                 blend: float = 1.0):
     """The four :class:`HZDPhase` of the gait.
 
@@ -244,7 +213,7 @@ def gait_phases(robot: SemiQuad, *, P=None, design=None, order=None, theta_e1, t
             raise ValueError("order 2 has no free column in P4 with C^1 shifts: use shift='C0'")
         slope4 = np.asarray(design["slope4"], dtype=float)
         q4e = np.concatenate([[theta_4e], mirror(S0)])
-        r1 = post_impact_slope(robot.touchdown_map(-1, touchdown, blend), q4e, np.concatenate([[1.0], slope4]))
+        r1 = post_impact_slope(robot.touchdown_map(-1, impact_law, blend), q4e, np.concatenate([[1.0], slope4]))
         P1 = np.column_stack([S0, S0 + (theta_e1 - theta0) / N * r1[1:], np.asarray(design["P1"]).reshape(4, N - 1)])
 
     def c1(ctx):
@@ -279,9 +248,9 @@ def gait_phases(robot: SemiQuad, *, P=None, design=None, order=None, theta_e1, t
 
     return [
         HZDPhase("phase1", c1, "stop", None, search_limit=search_limits[0]),
-        HZDPhase("phase2", c2, theta_td, robot.touchdown_map(+1, touchdown, blend).transition()),
+        HZDPhase("phase2", c2, theta_td, robot.touchdown_map(+1, impact_law, blend).transition()),
         HZDPhase("phase3", c3, "stop", None, search_limit=search_limits[1]),
-        HZDPhase("phase4", c4, theta_4e, robot.touchdown_map(-1, touchdown, blend).transition()),
+        HZDPhase("phase4", c4, theta_4e, robot.touchdown_map(-1, impact_law, blend).transition()),
     ]
 
 
@@ -361,7 +330,7 @@ class AppendixARow:
     typos: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        return {k: _jsonable(getattr(self, k)) for k in self.__dataclass_fields__}
+        return io.plain_fields(self)
 
 
 #: how far the table gaits may run past their Bezier intervals (theta > pi puts the stance knee below the ground)
@@ -383,7 +352,7 @@ def _table_gait(robot, g, touchdown, corrections=True):
     P = [np.array(g[f"P{k}"]) for k in (1, 2, 3, 4)]
     v = table_values(g, corrections)
     sol = run_gait(robot, v["theta_dot0"], P=P, theta_e1=v["theta_e1"], theta_e3=v["theta_e3"],
-                   step_posture=P[1][:, -1], touchdown=touchdown, search_limits=TABLE_SEARCH_LIMITS)
+                   step_posture=P[1][:, -1], impact_law=touchdown, search_limits=TABLE_SEARCH_LIMITS)
     return P, sol, v
 
 
@@ -484,8 +453,9 @@ class GaitDesign:
     (a smoothed |.| in the optimiser); ``"speed"`` the cycle time T_tot (d is fixed by the step).
     """
 
+    @renamed_keywords(touchdown="impact_law")
     def __init__(self, order: int, step_length: str = "short", objective: str = "energy", *,
-                 touchdown: str = "physical", grid: int = 21, torque_limit: float = TORQUE_LIMIT,
+                 impact_law: str = "physical", grid: int = 21, torque_limit: float = TORQUE_LIMIT,
                  torque_margin: float = 1.0, clearance: float = 0.005,
                  foot_speed: float = 0.05, lift_speed: float = 0.0, max_landing_speed: float = 1.5,
                  min_normal: float = NORMAL_MARGIN, mu: float = FRICTION, mu_margin: float = 0.02,
@@ -509,7 +479,7 @@ class GaitDesign:
             raise ValueError("order 2 needs shift='C0' (with C^1 shifts P4 has no free column)")
         self.order, self.step_length, self.objective = int(order), step_length, objective
         self.shift = shift
-        self.touchdown = touchdown
+        self.impact_law = self.touchdown = impact_law      # touchdown: the former name, kept for saved records
         self.blend = float(blend)
         self.robot = robot or _robot()
         self.model = _minimal(self.robot)
@@ -592,7 +562,7 @@ class GaitDesign:
     def solve(self, x) -> HZDSolution:
         d = self.unpack(x)
         phases = gait_phases(self.robot, design=d, order=self.order, theta_e1=d["theta_e1"],
-                             theta_e3=d["theta_e3"], step_posture=self.step_posture, touchdown=self.touchdown,
+                             theta_e3=d["theta_e3"], step_posture=self.step_posture, impact_law=self.impact_law,
                              search_limits=TABLE_SEARCH_LIMITS, blend=self.blend)
         return solve_hzd(self.model, phases, START_THETA, d["theta_dot0"], cache=self.cache)
 
@@ -827,8 +797,9 @@ def step_continuation(gait: SemiQuadGait, step_length: str, *, order=None, step:
     return x, w >= 1.0
 
 
+@renamed_keywords(touchdown="impact_law")
 def design_gait(order: int, step_length: str, objective: str, *, starts=None, warm_start=None, maxiter: int = 60,
-                progress: bool = True, n_random: int = 0, seed: int = 0, touchdown: str = "physical",
+                progress: bool = True, n_random: int = 0, seed: int = 0, impact_law: str = "physical",
                 shift: str | None = None, refine: int = 20, executor=None, **design_options) -> DesignResult:
     """Optimise one gait (Hareide 6) from every start; the periodicity polished to round-off.
 
@@ -847,12 +818,12 @@ def design_gait(order: int, step_length: str, objective: str, *, starts=None, wa
         the columns of each gradient on its workers, the same numbers as serially.
     ``design_options`` go to :class:`GaitDesign` (margins, grid, ...).
     """
-    D = GaitDesign(order, step_length, objective, touchdown=touchdown, shift=shift, **design_options)
+    D = GaitDesign(order, step_length, objective, impact_law=impact_law, shift=shift, **design_options)
     xs = []
     t0 = time.perf_counter()
     for s in list(starts or []) + ([warm_start] if warm_start is not None else []):
         if isinstance(s, SemiQuadGait) and s.step_length_name != step_length:
-            xs.append(step_continuation(s, step_length, order=order, shift=D.shift, touchdown=touchdown,
+            xs.append(step_continuation(s, step_length, order=order, shift=D.shift, impact_law=impact_law,
                                         progress=progress, **design_options)[0])
         else:
             xs.append(D.from_gait(s) if isinstance(s, SemiQuadGait) else np.asarray(s, dtype=float))
@@ -871,7 +842,7 @@ def design_gait(order: int, step_length: str, objective: str, *, starts=None, wa
 
     def denser():
         opts = {**design_options, "grid": 2 * D.grid - 1}
-        return GaitDesign(order, step_length, objective, touchdown=touchdown, shift=D.shift, **opts).problem(executor)
+        return GaitDesign(order, step_length, objective, impact_law=impact_law, shift=D.shift, **opts).problem(executor)
     out = _design(D.problem(executor), xs, D.equality_indices, maxiter=maxiter, refine=refine, progress=progress,
                   label=D.label, dense_check=dense_ok, denser=denser)
     x, feasible, summary, ev = out.x, out.feasible, out.starts, out.evaluation
@@ -889,7 +860,7 @@ def nominal(gait: SemiQuadGait, robot=None) -> HZDSolution:
     robot = robot or _robot()
     P = [np.asarray(p) for p in gait.P]
     return run_gait(robot, gait.theta_dot0, P=P, theta_e1=gait.theta_e1, theta_e3=gait.theta_e3,
-                    step_posture=P[1][:, -1], touchdown=gait.touchdown, theta0=gait.theta0,
+                    step_posture=P[1][:, -1], impact_law=gait.touchdown, theta0=gait.theta0,
                     search_limits=TABLE_SEARCH_LIMITS)
 
 
@@ -951,10 +922,10 @@ class GaitSimulation:
     x: np.ndarray
     modes: list
     x0: np.ndarray
+    trajectory: object = field(default=None, repr=False, compare=False, metadata={"save": False})  # not saved
 
     def to_json(self) -> dict:
-        d = {k: _jsonable(getattr(self, k)) for k in self.__dataclass_fields__ if k not in ("t", "x", "modes")}
-        return d
+        return io.plain_fields(self, exclude=("t", "x", "modes"))
 
 
 def initial_state(sol: HZDSolution, delta_theta_dot: float = 0.0, q_offsets=None):
@@ -983,9 +954,15 @@ def simulate_gait(gait: SemiQuadGait, *, controller: str = "vhc", cycles: int = 
     controller ``"vhc"``: :func:`vhc_controller` (constraint-enforcing feedback);
     ``"feedforward"``: the nominal torques replayed per phase (open loop). A robot that
     falls or meets an unmodelled contact ends the run with that status. ``torque_limit``
-    saturates the feedback (None: unlimited, the thesis's chapter 7).
+    saturates the feedback (None: unlimited, the thesis's chapter 7). Returns a :class:`GaitSimulation`
+    whose ``trajectory`` is the hybrid trajectory (not saved); ``return_trajectory=True``, the former way
+    to get it as ``(result, trajectory)``, still works with a DeprecationWarning.
     """
     from ..hybrid import simulate
+    if return_trajectory:
+        import warnings
+        warnings.warn("simulate_gait(return_trajectory=True) is deprecated: the result's .trajectory holds it",
+                      DeprecationWarning, stacklevel=2)
     if controller not in ("vhc", "feedforward"):
         raise ValueError(f"controller must be 'vhc' or 'feedforward', got {controller!r}")
     if not isinstance(cycles, (int, np.integer)) or cycles < 1:
@@ -1002,7 +979,7 @@ def simulate_gait(gait: SemiQuadGait, *, controller: str = "vhc", cycles: int = 
         h = model.bias(x[:5], x[5:])
         return np.concatenate([x[5:], np.linalg.solve(M, model.B @ u - h)])
 
-    system = gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f)
+    system = gait_system(robot, ctrl, impact_law=gait.touchdown, vector_field=f)
     x0 = initial_state(sol, delta_theta_dot, q_offsets)
     T = sol.T
     traj = simulate(system, x0, (0.0, 3.0 * cycles * T + 1.0), "phase1", stop_after={"touchdown41": int(cycles)},
@@ -1035,11 +1012,12 @@ def simulate_gait(gait: SemiQuadGait, *, controller: str = "vhc", cycles: int = 
         section_errors=errs, section_theta_dot=S[:, 5] if len(S) else np.zeros(0),
         constraint_errors=np.array(ce), integral_errors=np.array(ie),
         event_times=np.array([e.t for e in traj.events]), events=[e.transition for e in traj.events],
-        t=ts, x=np.real(xs), modes=ms, x0=x0)
+        t=ts, x=np.real(xs), modes=ms, x0=x0, trajectory=traj)
     return (result, traj) if return_trajectory else result
 
 
-def gait_system(robot: SemiQuad, controller=None, touchdown: str = "inelastic", vector_field=None,
+@renamed_keywords(touchdown="impact_law")
+def gait_system(robot: SemiQuad, controller=None, impact_law: str = "inelastic", vector_field=None,
                 landing_tolerance: float | None = None) -> HybridSystem:
     """The four-phase hybrid model (44) of the Curvet gait on the stance chart (q1..q5, q1'..q5'), Hareide ch. 7.
 
@@ -1050,15 +1028,15 @@ def gait_system(robot: SemiQuad, controller=None, touchdown: str = "inelastic", 
     end the run. See :func:`~leggedhybrid.planning.vhc.gait.gait_system`. ``landing_tolerance`` [m]:
     how far from level 0 the front foot may land (default 1e-6; a step in the floor needs more).
     """
-    if touchdown not in ("inelastic", "physical", "velocity_preserving"):
-        raise ValueError(f"touchdown must be 'inelastic', 'physical' or 'velocity_preserving', got {touchdown!r}")
-    front = robot.touchdown_map(+1, touchdown)
+    if impact_law not in ("inelastic", "physical", "velocity_preserving"):
+        raise ValueError(f"impact_law must be 'inelastic', 'physical' or 'velocity_preserving', got {impact_law!r}")
+    front = robot.touchdown_map(+1, impact_law)
     if landing_tolerance is not None:            # the front foot may land off level 0 (a step, Hareide 10.3)
         front.ground_tol = float(landing_tolerance)
     phases = [GaitPhase("phase1", "stop", +1, "lift the front leg (theta rising)"),
               GaitPhase("phase2", front, -1, "place the front leg (theta falling)"),
               GaitPhase("phase3", "stop", -1, "lift the hind leg"),
-              GaitPhase("phase4", robot.touchdown_map(-1, touchdown), +1, "place the hind leg")]
+              GaitPhase("phase4", robot.touchdown_map(-1, impact_law), +1, "place the hind leg")]
     return _gait_system(robot, "stance", phases, controller, vector_field=vector_field, name="semiquad gait")
 
 
@@ -1079,9 +1057,9 @@ def gait_table(gaits) -> list:
             "min_normal_force", "max_friction_ratio", "impact_friction_ratio", "min_normal_force_over_weight")
     rows = []
     for g in gaits:
-        d = {k: _jsonable(getattr(g, k)) for k in keys}
+        d = {k: io.plain(getattr(g, k)) for k in keys}
         d["wall_time_s"] = g.info.get("wall_time")
-        d["landing_speeds"] = _jsonable(g.landing_speeds)
+        d["landing_speeds"] = io.plain(g.landing_speeds)
         rows.append(d)
     return rows
 

@@ -48,7 +48,7 @@ REENTRY = ("fixed", "stretched", "momentum")
 def _phases(gait, robot):
     P = [np.asarray(p) for p in gait.P]
     return sq.gait_phases(robot, P=P, theta_e1=gait.theta_e1, theta_e3=gait.theta_e3, step_posture=P[1][:, -1],
-                          touchdown=gait.touchdown, theta0=gait.theta0, search_limits=sq.TABLE_SEARCH_LIMITS)
+                          impact_law=gait.touchdown, theta0=gait.theta0, search_limits=sq.TABLE_SEARCH_LIMITS)
 
 
 def _passive_row(model, q):
@@ -84,7 +84,7 @@ def return_map(gait, theta_dot0=None, *, reentry: str = "fixed", robot=None) -> 
     if reentry == "stretched":
         sol = sq.run_gait(robot, thd0, P=[np.asarray(p) for p in gait.P], theta_e1=gait.theta_e1,
                           theta_e3=gait.theta_e3, step_posture=np.asarray(gait.P[1])[:, -1],
-                          touchdown=gait.touchdown, theta0=gait.theta0, search_limits=sq.TABLE_SEARCH_LIMITS)
+                          impact_law=gait.touchdown, theta0=gait.theta0, search_limits=sq.TABLE_SEARCH_LIMITS)
         if not sol.complete:
             raise ValueError(f"{gait.name}: the cycle from theta_0' = {thd0} is not complete: {sol.message}")
         return sol.theta_dot_end
@@ -123,7 +123,7 @@ def full_system(gait, controller=None, *, Kp: float = 400.0, Kd: float = 40.0, r
 
     def f(t, x, u):
         return np.concatenate([x[5:], np.linalg.solve(model.mass_matrix(x[:5]), model.B @ u - model.bias(x[:5], x[5:]))])
-    return sq.gait_system(robot, ctrl, touchdown=gait.touchdown, vector_field=f,
+    return sq.gait_system(robot, ctrl, impact_law=gait.touchdown, vector_field=f,
                           landing_tolerance=landing_tolerance), sol
 
 
