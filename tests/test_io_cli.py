@@ -105,6 +105,18 @@ def test_public_namespaces_and_version(capsys):
     assert e.value.code == 0 and capsys.readouterr().out.strip() == f"leggedhybrid {lh.__version__}"
 
 
+def test_import_leggedhybrid_loads_no_heavy_dependency_until_a_room_is_used():
+    # in a fresh interpreter: the package alone imports neither sympy, scipy nor matplotlib; the first use
+    # of a room (or of simulate) loads it, and every listed name resolves
+    import subprocess
+    import sys
+    code = ("import sys, leggedhybrid as lh; heavy = ('sympy', 'scipy', 'matplotlib');"
+            "print(sorted(m for m in heavy if m in sys.modules));"
+            "lh.simulate; print('scipy.integrate' in sys.modules, all(getattr(lh, n) is not None for n in dir(lh)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == "[]" and out[1] == "True True"
+
+
 def test_the_package_docstring_example_runs():
     # help(lh) shows it: it must run as printed (it once used an undefined x0)
     import leggedhybrid as lh

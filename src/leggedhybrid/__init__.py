@@ -6,20 +6,22 @@
     x0 = robot.stance_state(*gait.z)                        # its post-impact state
     traj = lh.simulate(robot.hybrid_system(), x0, (0, 10), "stance_ref")
 """
-from . import analysis, baseline, control, hybrid, io, mechanics, models
-from .hybrid import HybridSystem, HybridTrajectory, simulate
-
 __version__ = "0.1.0"
 
-_LAZY = ("viz", "studies", "planning", "transverse", "contact")
+#: every room loads on first use (``lh.models``, ...): ``import leggedhybrid`` itself imports neither sympy nor
+#: scipy nor matplotlib, so ``leggedhybrid --version`` and scripts that need one room start quickly
+_LAZY = ("analysis", "baseline", "control", "hybrid", "io", "mechanics", "models", "viz", "studies", "planning",
+         "transverse", "contact")
+_FROM_HYBRID = ("simulate", "HybridSystem", "HybridTrajectory")
 
 
 def __getattr__(name):
-    """``lh.viz``, ``lh.studies``, ``lh.planning``, ``lh.transverse`` and ``lh.contact`` load on first use
-    (viz imports matplotlib)."""
+    """The rooms and ``simulate``, ``HybridSystem``, ``HybridTrajectory`` load on first use."""
+    import importlib
     if name in _LAZY:
-        import importlib
         return importlib.import_module(f"{__name__}.{name}")
+    if name in _FROM_HYBRID:
+        return getattr(importlib.import_module(f"{__name__}.hybrid"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
