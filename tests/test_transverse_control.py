@@ -78,18 +78,67 @@ def test_riccati_controller_stabilises_the_full_nonlinear_gait_within_the_torque
         assert np.max(np.abs(ctrl(0.0, x, "phase2"))) <= 40.0 + 1e-12
 
 
-def test_sdp_solution_lies_below_the_periodic_riccati_solution(setup):
+@pytest.fixture(scope="module")
+def small_sdps(setup):
+    """The SDP with M = 1, N = 4 on one polynomial per phase and on two segments per phase (3 s each)."""
+    from leggedhybrid.transverse import sdp_riccati
+    tab = setup[2]
+    return sdp_riccati(tab, degree=1, samples=4, segments=1), sdp_riccati(tab, degree=1, samples=4, segments=2)
+
+
+def test_sdp_solution_lies_below_the_periodic_riccati_solution(setup, small_sdps):
     """Proposition 1 (133): every solution of the Riccati inequality is <= the stabilising H+; the SDP's
     optimum is one, so H_{M,N}(t) - P(t) is negative semidefinite (up to the solver's tolerance)."""
     from leggedhybrid.transverse import sdp_riccati
     g, T, tab, G = setup
-    S = sdp_riccati(tab, degree=2, samples=12)
+    S = small_sdps[0]
     assert S.info["status"] in ("optimal", "optimal_inaccurate")
     for (ts, H), (_, P) in zip(S.H, G.P):
         for j in (0, 50, 100):
             assert np.max(np.linalg.eigvalsh(H[j] - P[j])) < 1e-3 * np.max(np.abs(P[j])), j
     with pytest.raises(ValueError, match="samples must be"):
         sdp_riccati(tab, degree=4, samples=3)
+    with pytest.raises(ValueError, match=r"samples must be an integer >= segments \* \(degree \+ 1\) = 20"):
+        sdp_riccati(tab, degree=4, samples=16, segments=4)
+    with pytest.raises(ValueError, match="segments must be"):
+        sdp_riccati(tab, segments=0)
+    with pytest.raises(ValueError, match="grading must lie"):
+        sdp_riccati(tab, grading=1.5)
+
+
+def _lmi_min_eig(tab, S, k, t, s):
+    """lambda_min of the LMI (134) at H = S.H_at(k, ., s), H' by central differences, over the size of its terms:
+    an evaluation of the Riccati inequality independent of the SDP's assembly."""
+    h = 1e-7 * tab.T[k]
+    H = S.H_at(k, t, s)
+    dH = (S.H_at(k, t + h, s) - S.H_at(k, t - h, s)) / (2 * h)
+    A, B = tab(k, t)
+    top = dH + A.T @ H + H @ A + np.eye(tab.dim)
+    L = np.block([[top, H @ B], [B.T @ H, np.eye(tab.m)]])
+    size = np.abs(dH).max() + 2 * np.abs(A.T @ H).max() + 1
+    return np.linalg.eigvalsh((L + L.T) / 2).min() / size
+
+
+def test_sdp_on_segments_is_continuous_solves_its_lmis_and_lies_below_riccati(setup, small_sdps):
+    """H piecewise polynomial on two segments per phase: equal from both sides at the segment ends; the Riccati
+    LMI (134) holds at its sample times (evaluated here from H, not from the solver); H <= P (133); and two
+    segments fit P better than one polynomial of the same degree and sample count."""
+    g, T, tab, G = setup
+    one, two = small_sdps
+    assert two.info["status"] in ("optimal", "optimal_inaccurate") and two.info["lmi_residual"] < 1e-6
+    for k, b in enumerate(two.breakpoints):
+        assert len(b) == 3 and b[0] == 0.0 and b[-1] == tab.T[k]
+        left, right = two.H_at(k, b[1], 0), two.H_at(k, b[1], 1)
+        assert np.max(np.abs(left - right)) < 1e-8 * np.max(np.abs(left)), k
+        for t in two.lmi_times[k]:
+            s = int(t > b[1])
+            assert _lmi_min_eig(tab, two, k, t, s) > -1e-7, (k, t)     # between them: ~ -1e-3
+    for (ts, H), (_, P) in zip(two.H, G.P):
+        for j in (0, 30, 60, 100):
+            assert np.max(np.linalg.eigvalsh(H[j] - P[j])) < 1e-3 * np.max(np.abs(P[j])), j
+    trP = sum(np.trapezoid([np.trace(p) for p in P], ts) for ts, P in G.P)
+    tr = [sum(np.trapezoid([np.trace(h) for h in H], ts) for ts, H in S.H) for S in (one, two)]
+    assert tr[0] < tr[1] <= trP * (1 + 1e-3), (tr, trP)
 
 
 @pytest.mark.slow
@@ -101,9 +150,49 @@ def test_sdp_approaches_the_riccati_solution_from_below_as_the_degree_grows(setu
     trP = sum(np.trapezoid([np.trace(p) for p in P], ts) for ts, P in G.P)
     tr = []
     for M in (2, 4):
-        S = sdp_riccati(tab, degree=M, samples=24)
+        S = sdp_riccati(tab, degree=M, samples=24, segments=1)
         tr.append(sum(np.trapezoid([np.trace(h) for h in H], ts) for ts, H in S.H))
     assert tr[0] <= tr[1] * (1 + 1e-3) and tr[1] <= trP * (1 + 1e-3), (tr, trP)
+
+
+@pytest.mark.slow   # 30-80 s: three SDPs of 8 to 32 LMIs per phase and their monodromies
+def test_sdp_converges_to_the_riccati_solution_as_the_segments_grow(setup):
+    """M = 3 with 8 LMI times per segment, S = 1, 2, 4 segments per phase: int tr H rises towards int tr P and
+    stays below it (133), the largest error |H - P| / |P| over the cycle falls, and once H is close the gain
+    stabilises the linear hybrid loop (the single polynomial's does not)."""
+    from leggedhybrid.transverse import sdp_riccati
+    g, T, tab, G = setup
+    trP = sum(np.trapezoid([np.trace(p) for p in P], ts) for ts, P in G.P)
+    tr, err, lam = [], [], []
+    for S in (1, 2, 4):
+        H = sdp_riccati(tab, degree=3, samples=8 * S, segments=S)
+        tr.append(sum(np.trapezoid([np.trace(h) for h in Hk], ts) for ts, Hk in H.H))
+        err.append(max(np.abs(h - p).max() / np.abs(p).max() for (_, Hk), (_, P) in zip(H.H, G.P)
+                       for h, p in zip(Hk, P)))
+        lam.append(np.max(np.abs(np.linalg.eigvals(tab.monodromy(H)))))
+    assert tr[0] < tr[1] < tr[2] <= trP * (1 + 1e-3), (tr, trP)
+    assert err[0] > err[1] > err[2], err
+    assert lam[0] > 1 > lam[2], lam
+
+
+@pytest.mark.slow   # 70-150 s: the default SDP (35-65 s CPU) and two Poincaré maps of the full model
+def test_default_sdp_gain_stabilises_the_full_nonlinear_gait(setup):
+    """The default SDP (M = 4, N = 40, 4 segments): its linear hybrid loop is stable, like that of the periodic
+    Riccati gain it approximates, and so is the full 10-state Poincaré map with the torque saturated at 40 N m,
+    where the tracker alone is unstable."""
+    from leggedhybrid.transverse import sdp_riccati
+    g, T, tab, G = setup
+    H = sdp_riccati(tab)
+    assert H.info["status"] in ("optimal", "optimal_inaccurate") and H.info["lmi_residual"] < 1e-6
+    lin = np.max(np.abs(np.linalg.eigvals(tab.monodromy(H))))
+    ric = np.max(np.abs(np.linalg.eigvals(tab.monodromy(G))))
+    assert lin < 1 and abs(lin - ric) < 0.1 * ric, (lin, ric)
+    tracker = np.max(np.abs(hz.full_model_eigenvalues(g, 400.0, 40.0)[0]))
+    ev, res = hz.full_model_eigenvalues(g, controller=TransverseController(T, H, limit=40.0), method="central",
+                                        rtol=1e-10)
+    assert res < 1e-8
+    assert tracker > 1.0 or g.name != "2-energy-medium"
+    assert np.max(np.abs(ev)) < 1.0 and abs(np.max(np.abs(ev)) - lin) < 0.02 * lin
 
 
 @pytest.mark.slow   # a closed-loop cycle through the CLI (10 s)
@@ -124,3 +213,8 @@ def test_cli_stabilize_reports_the_issue_keys(setup, capsys, tmp_path):
     assert cli.main(["semiquad", "stabilize", "--gait", "no-such-gait"]) == 2
     err = capsys.readouterr().err
     assert "'no-such-gait': no shipped gait of that name" in err and "2-energy-short" in err   # names the valid ones
+    # the SDP's options are checked before any work, and only go with --controller sdp
+    assert cli.main(["semiquad", "stabilize", "--gait", g.name, "--controller", "sdp", "--sdp-segments", "0"]) == 2
+    assert cli.main(["semiquad", "stabilize", "--gait", g.name, "--controller", "riccati", "--sdp-degree", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "--sdp-segments must be an integer >= 1" in err and "apply to --controller sdp, not riccati" in err

@@ -132,13 +132,28 @@ def _check_finite(args, *names):
             raise ValueError(f"--{name.replace('_', '-')} must be a finite number, got {v}")
 
 
+def _sdp_options(args) -> dict:
+    """--sdp-degree, --sdp-samples, --sdp-segments as :func:`~leggedhybrid.studies.semiquad_transverse.gain`'s
+    keywords (those not given keep the defaults of :func:`~leggedhybrid.transverse.sdp_riccati`), checked here."""
+    flags = {"degree": ("--sdp-degree", args.sdp_degree), "sdp_samples": ("--sdp-samples", args.sdp_samples),
+             "sdp_segments": ("--sdp-segments", args.sdp_segments)}
+    opts = {k: v for k, (_, v) in flags.items() if v is not None}
+    for k, v in opts.items():
+        if v < 1:
+            raise ValueError(f"{flags[k][0]} must be an integer >= 1, got {v}")
+    if opts and args.controller != "sdp":
+        raise ValueError(f"--sdp-degree/--sdp-samples/--sdp-segments apply to --controller sdp, not {args.controller}")
+    return opts
+
+
 def cmd_stabilize(args) -> int:
     from ..studies.semiquad_transverse import stabilize
     gait = _gait(args.gait)
     if args.cycles < 1:
         raise ValueError(f"--cycles must be a positive integer, got {args.cycles}")
     _check_finite(args, "delta_theta_dot")
-    r = stabilize(gait, args.controller, cycles=args.cycles, delta_theta_dot=args.delta_theta_dot)
+    r = stabilize(gait, args.controller, cycles=args.cycles, delta_theta_dot=args.delta_theta_dot,
+                  sdp_options=_sdp_options(args))
     errs = " ".join(f"{e:.2e}" for e in r["section_errors"])
     emit(json_safe(r), args.json, [
         f"gait {gait.name}, controller {args.controller}: tracker alone max|lambda| "
@@ -276,6 +291,9 @@ def register(sub):
     p.add_argument("--cycles", type=int, default=10, help="gait cycles to run (default 10)")
     p.add_argument("--delta-theta-dot", type=float, default=0.05,
                    help="error added to theta'(0) [rad/s] (default 0.05, Hareide 9.2)")
+    p.add_argument("--sdp-degree", type=int, default=None, help="sdp: polynomial degree M per segment (default 4)")
+    p.add_argument("--sdp-samples", type=int, default=None, help="sdp: LMI sample times N per phase (default 40)")
+    p.add_argument("--sdp-segments", type=int, default=None, help="sdp: polynomial pieces per phase (default 4)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_stabilize)
 

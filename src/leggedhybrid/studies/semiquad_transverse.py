@@ -80,8 +80,11 @@ def compare_linear_nonlinear(gait, *, delta_theta_dot: float = 0.01, v=None, pha
 CONTROLLERS = ("none", "place", "lqr", "riccati", "sdp")
 
 
-def gain(T: TransverseGait, controller: str, *, samples: int = 101, degree: int = 5, sdp_samples: int = 30, tab=None):
-    """The transverse gain of ``controller`` (one of :data:`CONTROLLERS` but "none") and its tabulation."""
+def gain(T: TransverseGait, controller: str, *, samples: int = 101, degree: int | None = None,
+         sdp_samples: int | None = None, sdp_segments: int | None = None, tab=None):
+    """The transverse gain of ``controller`` (one of :data:`CONTROLLERS` but "none") and its tabulation;
+    ``degree``, ``sdp_samples``, ``sdp_segments`` go to :func:`~leggedhybrid.transverse.sdp_riccati` (None: its
+    defaults, the stabilising setting M = 4, N = 40, 4 segments per phase)."""
     from ..transverse import Tabulated, periodic_riccati, pointwise_lqr, pole_placement, sdp_riccati
     if controller not in CONTROLLERS or controller == "none":
         raise ValueError(f"controller must be one of {CONTROLLERS[1:]}, got {controller!r}")
@@ -92,14 +95,18 @@ def gain(T: TransverseGait, controller: str, *, samples: int = 101, degree: int 
         return pointwise_lqr(tab), tab
     if controller == "riccati":
         return periodic_riccati(tab), tab
-    return sdp_riccati(tab, degree=degree, samples=sdp_samples), tab
+    opts = {k: v for k, v in (("degree", degree), ("samples", sdp_samples), ("segments", sdp_segments))
+            if v is not None}
+    return sdp_riccati(tab, **opts), tab
 
 
 def stabilize(gait, controller: str = "riccati", *, cycles: int = 10, delta_theta_dot: float = 0.05,
-              limit: float = 40.0, Kp: float = 400.0, Kd: float = 40.0, robot=None, eigenvalues: bool = True) -> dict:
+              limit: float = 40.0, Kp: float = 400.0, Kd: float = 40.0, robot=None, eigenvalues: bool = True,
+              sdp_options: dict | None = None) -> dict:
     """Hareide ch. 9-10 for one gait: the tracker's Poincaré eigenvalues (Kp, Kd; the "open loop" of the
     transverse controllers), the closed loop's with ``controller`` (full model, central differences), and
     ``cycles`` cycles from theta_0' + ``delta_theta_dot`` with the section error max |x_k - x*| per cycle.
+    ``sdp_options`` (``degree``, ``sdp_samples``, ``sdp_segments``) go to :func:`gain` for "sdp".
     A run that falls is reported by its ``status``, not raised."""
     import time
     from ..hybrid import simulate
@@ -109,6 +116,9 @@ def stabilize(gait, controller: str = "riccati", *, cycles: int = 10, delta_thet
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     if not isinstance(cycles, (int, np.integer)) or cycles < 1:
         raise ValueError(f"cycles must be a positive integer, got {cycles!r}")
+    unknown = set(sdp_options or {}) - {"degree", "sdp_samples", "sdp_segments"}
+    if unknown:
+        raise ValueError(f"sdp_options takes degree, sdp_samples, sdp_segments, got {sorted(unknown)}")
     robot = robot or sq._robot()
     t0 = time.perf_counter()
     out = {"gait": gait.name, "controller": controller, "cycles": int(cycles), "delta_theta_dot": float(delta_theta_dot)}
@@ -120,7 +130,7 @@ def stabilize(gait, controller: str = "riccati", *, cycles: int = 10, delta_thet
         system, sol = full_system(gait, Kp=Kp, Kd=Kd, robot=robot, torque_limit=limit)
         ctrl = None
     else:
-        G, tab = gain(T, controller)
+        G, tab = gain(T, controller, **((sdp_options or {}) if controller == "sdp" else {}))
         ctrl = TransverseController(T, G, limit=limit)
         system, sol = full_system(gait, ctrl, robot=robot)
         out["gain_info"] = G.info
