@@ -198,6 +198,76 @@ def test_bad_inputs_name_the_argument(cg):
                            contacts=("foot1",))
 
 
+def _central_jacobian(f, y, rel=1e-7):
+    n = len(y)
+    D = np.zeros((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = rel * max(1.0, abs(y[j]))
+        D[:, j] = (f(y + e) - f(y - e)) / (2 * e[j])
+    return D
+
+
+@pytest.mark.parametrize("k3", [1e6, 1e8])
+@pytest.mark.parametrize("state", ["stick", "slip"])
+def test_compliant_jacobian_agrees_with_central_differences(cg, rigid_gait, k3, state):
+    """The analytic Jacobian of the compliant right-hand side (the contact law differentiated, the smooth
+    rest by forward differences) against central differences of the right-hand side, in the flight
+    coordinates and in the chart anchored at the contact point, with the stance foot foot2 (its position
+    nonlinear in q) sticking or sliding: relative agreement 1e-5 on every entry above 1e-6 of the largest."""
+    from leggedhybrid.contact.common import robot_options
+    from leggedhybrid.contact.compliant import _Compliant
+    x0 = cg.T_feet(cg.stance_state(*rigid_gait.z))          # foot2 the stance foot, the base foot1 lifts
+    ground = CompliantGround.for_robot(cg, k3)
+    run = _Compliant(cg, ground, None, robot_options(cg, None))
+    y = np.concatenate([x0, [0.1, 0.2]])
+    y[1] -= cg.total_mass * 9.81 / k3                      # about the static penetration
+    y[5] = -0.01                                           # the feet sinking
+    rt, rn = run.geo.frame_values(y[:4])
+    assert rn[1] < 0
+    run.state = ["free", state]                            # foot1 (leaving the ground) free
+    run.anchor[1], run.sdir[1] = rt[1] + 1e-3 * cg.total_mass * 9.81 / ground.k1, -1.0
+    chart = run.chart(y)
+    assert chart is not None
+    z = chart.to_z(y)
+    np.testing.assert_allclose(chart.to_y(z), y, rtol=0, atol=1e-14)
+    for jac, f, v in ((run.jac, run.rhs, y), (chart.jac, chart.rhs, z)):
+        A, D = jac(0.0, v), _central_jacobian(lambda w: f(0.0, w), v)
+        big = np.abs(D) > 1e-6 * np.abs(D).max()
+        assert np.abs(D).max() > k3                         # the stiff entries are there
+        assert np.max(np.abs(A - D)[big] / np.abs(D)[big]) < 1e-5
+        assert np.all(A[:, -2:] == 0)                       # the work accumulators act on nothing
+
+
+def test_compliant_new_path_leaves_the_solution_unchanged(cg, rigid_gait):
+    """The analytic Jacobian and the anchored chart change the integrator's Newton matrix and coordinates,
+    not the motion: a stance on foot2 equals the former path (scipy's num_jac, flight coordinates) to the
+    integration tolerance, and on flat ground a shift of the walker by 5 m along it changes nothing."""
+    x0 = cg.T_feet(cg.stance_state(*rigid_gait.z))
+    runs = {}
+    for label, kw, shift in (("old", dict(jacobian="numeric", anchored=False), 0.0), ("new", {}, 0.0),
+                             ("shifted", {}, 5.0)):
+        x = x0.copy()
+        x[0] += shift
+        runs[label] = simulate_compliant(cg, x, (0, 0.25), CompliantGround.for_robot(cg, 1e6, **kw),
+                                         contacts=("foot2",))
+    old = runs["old"]
+    assert cg.terrain.angle == 0                             # the slope is in gravity, the ground is flat
+    for label in ("new", "shifted"):
+        run = runs[label]
+        assert run.status == "completed"
+        assert [(e.kind, e.point) for e in run.events] == [(e.kind, e.point) for e in old.events]
+        assert max(abs(a.t - b.t) for a, b in zip(run.events, old.events)) < 1e-7
+        dx = run.final_state - old.final_state
+        dx[0] -= 5.0 if label == "shifted" else 0.0
+        assert np.max(np.abs(dx)) < 1e-6
+        assert abs(run.contact_work[-1] - old.contact_work[-1]) < 1e-6
+    with pytest.raises(ValueError, match="jacobian"):
+        CompliantGround.for_robot(cg, 1e6, jacobian="exact")
+    with pytest.raises(TypeError, match="anchored"):
+        CompliantGround.for_robot(cg, 1e6, anchored="yes")
+
+
 @pytest.mark.parametrize("argv,word", [(["--contact", "compliant", "--stiffness", "-5"], "stiffness"),
                                        (["--contact", "time-stepping", "--step", "0"], "step"),
                                        (["--contact", "compliant", "--mu", "-1"], "mu")])
