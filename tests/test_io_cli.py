@@ -293,3 +293,26 @@ def test_the_cli_json_keys_of_the_result_classes():
     assert {"min_zmp", "max_zmp", "support_share"} <= set(m) and "flags" not in m and "motion" not in m
     c = r["CompassGaitPlan"].to_json()
     assert c["beta0"] == 3.0 and c["peak_torque"] == 2.0 and "friction_coefficient" not in c and "metrics" not in c
+
+
+def test_every_cli_option_has_help_and_shows_its_default():
+    """Every option of every subcommand says what it is, and one with a default says which (the issue's
+    "CLI help with defaults for every option")."""
+    import argparse
+
+    from leggedhybrid.cli import build_parser
+    missing = []
+
+    def walk(parser, path):
+        for a in parser._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                for name, sub in a.choices.items():
+                    walk(sub, path + [name])
+            elif a.option_strings and a.dest not in ("help", "version"):
+                text = a.help or ""
+                if not text:
+                    missing.append(f"{' '.join(path)} {a.option_strings[0]}: no help")
+                elif a.default not in (None, False, argparse.SUPPRESS) and "default" not in text:
+                    missing.append(f"{' '.join(path)} {a.option_strings[0]}: default {a.default!r} not shown")
+    walk(build_parser(), [])
+    assert not missing, missing

@@ -221,7 +221,7 @@ def register(sub):
     p.add_argument("--foot-time", type=float, default=4.0, help="s (default 4.0)")
     p.add_argument("--foot-point", default="heel2", help="named point of the second push (default heel2)")
     p.add_argument("--t-end", type=float, default=6.0, help="s (default 6.0)")
-    p.add_argument("--law", default="weighted", help="min-norm (5.11), min-distance (5.12), weighted (5.13)")
+    p.add_argument("--law", default="weighted", help="min-norm (5.11), min-distance (5.12), weighted (5.13) (default %(default)s)")
     p.add_argument("--relative-degree", type=int, default=1, help="0 (u = tau) or 1 (motor model, default)")
     p.add_argument("--weights", default=None, help="8 comma-separated w_ii (default 0.5,1,1,1,1,1,15,15)")
     p.add_argument("--participation", action="store_true",
@@ -231,7 +231,7 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_push)
     p = bs.add_parser("max-push", help="the largest shoulder push compensated, by bisection")
-    p.add_argument("--law", default="weighted", help="min-norm (5.11), min-distance (5.12), weighted (5.13)")
+    p.add_argument("--law", default="weighted", help="min-norm (5.11), min-distance (5.12), weighted (5.13) (default %(default)s)")
     p.add_argument("--relative-degree", type=int, default=1, help="0 or 1 (default 1)")
     p.add_argument("--hi", type=float, default=64.0, help="upper end of the bisection, N s (default 64)")
     p.add_argument("--tol", type=float, default=2.0, help="bisection tolerance, N s (default 2)")

@@ -173,7 +173,7 @@ def register(sub):
                         "from the default cycle if that fails)")
     p.add_argument("--contact", choices=["rigid", "compliant", "time-stepping", "event-lcp"], default="rigid",
                    help="contact model (Sobotka 2.4, docs/contact_models.md); the alternatives walk from the "
-                        "rigid cycle and compare with it")
+                        "rigid cycle and compare with it (default %(default)s)")
     p.add_argument("--stiffness", type=float, default=None, metavar="K",
                    help="compliant ground stiffness k3 [N/m] (default 1e6; k1, k2, k4 scaled with it)")
     p.add_argument("--step", type=float, default=None, metavar="H", help="time-stepping step h [s] (default 1e-3)")
@@ -182,10 +182,10 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_passive)
     p = cgs.add_parser("plan", help="plan the actuated step (BVP, Sobotka 3.3) and analyse its stability (4.3.1)")
-    p.add_argument("--A", type=float, default=0.4, help="step amplitude A of beta_d = pi + A cos(omega t) [rad]")
-    p.add_argument("--omega", type=float, default=4.0, help="step frequency omega [rad/s]")
+    p.add_argument("--A", type=float, default=0.4, help="step amplitude A of beta_d = pi + A cos(omega t) [rad] (default %(default)s)")
+    p.add_argument("--omega", type=float, default=4.0, help="step frequency omega [rad/s] (default %(default)s)")
     p.add_argument("--jacobian", choices=["sensitivity", "central"], default="sensitivity",
-                   help="DP by trajectory sensitivities (4.10) or central differences (4.14)")
+                   help="DP by trajectory sensitivities (4.10) or central differences (4.14) (default %(default)s)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_plan)
     p = cgs.add_parser("stability-map", help="stability, feasibility and speed over an (A, omega) grid "

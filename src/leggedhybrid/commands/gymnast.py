@@ -283,15 +283,15 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_model)
     p = gys.add_parser("plan", help="plan a walking step (Sobotka 3.5), check it, Poincare eigenvalues (4.3.3)")
-    p.add_argument("--A", type=float, default=0.72, help="hip amplitude A of (3.8) [rad], in (0, pi/2)")
-    p.add_argument("--omega", type=float, default=1.9, help="step frequency omega [rad/s], in (0, 20)")
-    p.add_argument("--B", type=float, default=0.4, help="knee parameter B of (3.8) [rad], in [0, pi/4)")
+    p.add_argument("--A", type=float, default=0.72, help="hip amplitude A of (3.8) [rad], in (0, pi/2) (default %(default)s)")
+    p.add_argument("--omega", type=float, default=1.9, help="step frequency omega [rad/s], in (0, 20) (default %(default)s)")
+    p.add_argument("--B", type=float, default=0.4, help="knee parameter B of (3.8) [rad], in [0, pi/4) (default %(default)s)")
     p.add_argument("--jacobian", choices=("sensitivity", "central", "both", "planned"), default="sensitivity",
                    help="the hybrid model's DP by sensitivities (4.10, the default), central differences (eps 1e-4, "
                         "4.14), both, or none (planned: only the planned sequence's map, always computed)")
-    p.add_argument("--maxfev", type=int, default=400, help="evaluations of the 13 conditions at most")
+    p.add_argument("--maxfev", type=int, default=400, help="evaluations of the 13 conditions at most (default %(default)s)")
     p.add_argument("--parameter-set", default="uniform",
-                   help="named set of our choices for the unprinted parameters (docs/models/gymnast.md)")
+                   help="named set of our choices for the unprinted parameters (docs/models/gymnast.md) (default %(default)s)")
     p.add_argument("--param", type=param, action="append", metavar="NAME=VALUE", help="model parameter")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_plan)
@@ -303,7 +303,7 @@ def register(sub):
     p.add_argument("--jacobian", choices=("planned", "central", "sensitivity"), default="planned",
                    help="eigenvalues of the planned sequence's map (default, 27 steps a point) or the hybrid "
                         "model's DP by central differences / sensitivities (about 20 s a point)")
-    p.add_argument("--parameter-set", default="uniform", help="named set of our parameter choices")
+    p.add_argument("--parameter-set", default="uniform", help="named set of our parameter choices (default %(default)s)")
     p.add_argument("--p-start", default=None, help="a rough p_out (13 comma-separated values) for the grid point "
                                                    "nearest (0.72, 1.9); default: a seed by simulation (slow)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -287,10 +287,10 @@ def register(sub):
     mos = mo.add_subparsers(dest="study", required=True)
     p = mos.add_parser("plan", help="plan the rocking motion (BVP of 3.4.1 / 3.4.2), check it and analyse its "
                                     "stability (4.3.2)")
-    p.add_argument("--A", type=float, default=0.05, help="amplitude A of beta_d = pi/2 + A sin(omega t) [rad]")
-    p.add_argument("--omega", type=float, default=7.0, help="frequency omega [rad/s]")
+    p.add_argument("--A", type=float, default=0.05, help="amplitude A of beta_d = pi/2 + A sin(omega t) [rad] (default %(default)s)")
+    p.add_argument("--omega", type=float, default=7.0, help="frequency omega [rad/s] (default %(default)s)")
     p.add_argument("--phases", type=int, choices=[1, 2], default=1,
-                   help="1: tilting only (3.4.1, two families), 2: stable support then tilting (3.4.2)")
+                   help="1: tilting only (3.4.1, two families), 2: stable support then tilting (3.4.2) (default %(default)s)")
     p.add_argument("--jacobian", choices=["sensitivity", "central"], default="sensitivity",
                    help="DP by trajectory sensitivities (4.10) or central differences (as the thesis, (4.14)); "
                         "default sensitivity")

@@ -271,12 +271,14 @@ def register(sub):
     p = sqs.add_parser("design", help="optimise a physical gait (inelastic impacts with the participation check, "
                                       "impact invariance by construction, |tau| <= 40), warm-started from the library")
     p.add_argument("--order", type=int, required=True, help="Bezier order N (2..5 in the thesis)")
-    p.add_argument("--step-length", choices=["short", "medium", "long"], required=True)
-    p.add_argument("--objective", choices=["energy", "speed"], required=True)
+    p.add_argument("--step-length", choices=["short", "medium", "long"], required=True,
+                   help="step length of the gait (Hareide Appendix A)")
+    p.add_argument("--objective", choices=["energy", "speed"], required=True,
+                   help="energy: cost of transport; speed: cycle time T_tot")
     p.add_argument("--out", default=None, help="save the gait here (.json or .npz, leggedhybrid.io)")
     p.add_argument("--maxiter", type=int, default=50, help="SLSQP iterations per start (default 50)")
     p.add_argument("--random-starts", type=int, default=0, help="extra perturbed starts (default 0)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the random starts" + " (default %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_executor_arguments(p)
