@@ -245,6 +245,23 @@ def test_jacobians_on_an_executor_are_the_serial_numbers():
     np.testing.assert_allclose(cols[2], num, atol=1e-5)
 
 
+def test_a_design_runs_blas_on_one_thread_and_gives_the_threads_back():
+    # the rounding of a design must not depend on the machine's core count (single_threaded)
+    from threadpoolctl import threadpool_info
+
+    from leggedhybrid.planning.vhc.design import design
+    seen = []
+
+    def counted(x):
+        seen.append(max(i["num_threads"] for i in threadpool_info()))
+        return _toy(x)
+    before = [i["num_threads"] for i in threadpool_info()]
+    out = design(GaitProblem(counted, [-5, -5], [5, 5]), [[0.5, 0.5]], [1], progress=False)
+    assert out.feasible and np.allclose(out.x, [0.2, 0.8], atol=1e-6)
+    assert seen and set(seen) == {1}
+    assert [i["num_threads"] for i in threadpool_info()] == before
+
+
 def test_restore_feasibility_projects_onto_the_active_constraints():
     # the disc x0^2 + x1^2 <= 1 and the diagonal x0 = x1: from just outside, the nearest feasible point
     # is on the circle, (1, 1)/sqrt(2) pulled in by the margin; the objective plays no part

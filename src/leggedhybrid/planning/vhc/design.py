@@ -29,7 +29,7 @@ import numpy as np
 
 from ... import baseline
 from .optimize import (Evaluation, GaitProblem, boxed_slsqp, optimize, polish_equalities, restore_feasibility,
-                       violation)
+                       single_threaded, violation)
 
 __all__ = ["Layout", "feasible_point", "DesignOutcome", "design"]
 
@@ -113,10 +113,19 @@ class DesignOutcome:
 
 def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60, refine: int = 20,
            progress: bool = True, label: str = "design", dense_check=None, denser=None) -> DesignOutcome:
-    """Optimise from every start (see the module docstring); the equalities polished to round-off."""
+    """Optimise from every start (see the module docstring); the equalities polished to round-off.
+    BLAS runs on one thread meanwhile (:func:`~.optimize.single_threaded`: the same rounding, and so
+    the same design, on every machine)."""
     xs = [np.asarray(s, dtype=float) for s in starts]
     if not xs:
         raise ValueError("design needs at least one start")
+    if baseline.active():
+        return _design(problem, xs, equality_indices, maxiter, refine, progress, label, dense_check, denser)
+    with single_threaded():
+        return _design(problem, xs, equality_indices, maxiter, refine, progress, label, dense_check, denser)
+
+
+def _design(problem, xs, equality_indices, maxiter, refine, progress, label, dense_check, denser) -> DesignOutcome:
     t0 = time.perf_counter()
     polish = lambda x: polish_equalities(problem, x, equality_indices)      # noqa: E731
     best, summary, pool = None, [], []
@@ -178,15 +187,19 @@ def design(problem: GaitProblem, starts, equality_indices, *, maxiter: int = 60,
         # a peak between the samples: refine on a denser grid
         p2 = denser() if denser is not None else problem
         polish2 = lambda z: polish_equalities(p2, z, equality_indices)       # noqa: E731
+        failed = x
         x2, ok2 = (x, False) if baseline.active() else restore_feasibility(p2, x, polish=polish2)
         if not (ok2 and dense_check(x2)):
             x2, ok2 = boxed_slsqp(p2, x, outer=refine, progress=progress, desc=f"{label} dense", polish=polish2)
         feasible = bool(ok2 and dense_check(x2))
         x = x2 if feasible else x
-        if not feasible:
-            # the next best candidate that holds between the samples (e.g. the feasible start itself)
-            for _, c in sorted(pool, key=lambda p: p[0]):
-                if dense_check(c):
-                    x, feasible = c, True
-                    break
+        # a candidate that holds between the samples as it is and is better than the projection (e.g. the
+        # feasible start itself: the projection onto the denser constraints may cost more than SLSQP gained)
+        J2 = problem.evaluate(x2).objective if feasible else np.inf
+        for J, c in sorted(pool, key=lambda p: p[0]):
+            if J >= J2:
+                break
+            if not np.array_equal(c, failed) and dense_check(c):
+                x, feasible = c, True
+                break
     return DesignOutcome(x, bool(feasible), time.perf_counter() - t0, summary, problem.evaluate(x))

@@ -23,7 +23,7 @@ from scipy.optimize import minimize, root
 from ... import io
 
 __all__ = ["Evaluation", "GaitProblem", "OptimizationResult", "optimize", "polish_equalities", "homotopy", "HomotopyResult",
-           "violation", "boxed_slsqp", "restore_feasibility"]
+           "violation", "boxed_slsqp", "restore_feasibility", "single_threaded"]
 
 
 @dataclass
@@ -36,6 +36,23 @@ class Evaluation:
     info: dict = field(default_factory=dict)
 
 
+def single_threaded():
+    """A context in which the BLAS/LAPACK libraries numpy calls run on one thread (threadpoolctl).
+
+    With several threads OpenBLAS splits some reductions, so the last bits of a product depend on the
+    thread count; SLSQP's path through a gait design amplifies them (the design of 3-speed-medium took
+    74 s and kept its start with 2 threads, 23 s to a 1.5 % better gait with one, 2026-12-22). On one
+    thread the design is the same on every machine, whatever its cores (docs/engine.md section 7); a
+    Jacobian costs the same either way (0.29-0.31 s for 3-energy-medium). Without threadpoolctl it does
+    nothing."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:                  # pragma: no cover - a dependency
+        import contextlib
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
+
+
 def _normalised(ev) -> Evaluation:
     return Evaluation(float(ev.objective), np.atleast_1d(np.asarray(ev.eq, float)),
                       np.atleast_1d(np.asarray(ev.ineq, float)), ev.info)
@@ -44,14 +61,16 @@ def _normalised(ev) -> Evaluation:
 def _fd_columns(evaluate, x, cols, steps):
     """Worker task of :meth:`GaitProblem.jacobians`: (objective, eq, ineq) at x + h_j e_j for the columns
     ``cols``. The point x itself is evaluated first, so an evaluator that caches its parts (the phases of
-    a gait cycle) re-solves only what a column changes, as in the serial loop."""
-    evaluate(x)
+    a gait cycle) re-solves only what a column changes, as in the serial loop. BLAS on one thread, as in
+    :func:`~leggedhybrid.planning.vhc.design.design` (:func:`single_threaded`)."""
     out = []
-    for j, h in zip(cols, steps):
-        xp = x.copy()
-        xp[j] += h
-        e = _normalised(evaluate(xp))
-        out.append((e.objective, e.eq, e.ineq))
+    with single_threaded():
+        evaluate(x)
+        for j, h in zip(cols, steps):
+            xp = x.copy()
+            xp[j] += h
+            e = _normalised(evaluate(xp))
+            out.append((e.objective, e.eq, e.ineq))
     return out
 
 
