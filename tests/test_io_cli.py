@@ -169,6 +169,11 @@ def test_semiquad_appendix_a_command_reproduces_a_table_cycle_time(capsys):
     assert row["periodicity_residual"] < 0.01
     assert main(["semiquad", "appendix-a", "--gaits", "2-velocity-large"]) == 2
     assert "2-velocity-large" in capsys.readouterr().err
+    # the library's names of the same gaits (speed = the thesis's velocity, short = its small step)
+    from leggedhybrid.studies.semiquad import appendix_a_id, appendix_a_study
+    assert appendix_a_id("2-speed-long") == "2-velocity-long" and appendix_a_id("3-energy-short") == "3-energy-small"
+    with pytest.raises(ValueError, match="no Appendix A gait '2-speed-huge'"):
+        appendix_a_study(ids=["2-speed-huge"])             # the study itself no longer returns an empty table
 
 
 def test_semiquad_simulate_command_runs_one_cycle_of_a_shipped_gait(tmp_path, capsys):

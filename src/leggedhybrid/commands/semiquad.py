@@ -17,13 +17,12 @@ def _fmt(v, spec=".4f"):
 
 
 def cmd_appendix_a(args) -> int:
-    from ..studies.semiquad import appendix_a_study, load_appendix_a
-    if args.gaits:
-        known = [g["id"] for g in load_appendix_a()["gaits"]]
-        unknown = [g for g in args.gaits if g not in known]
-        if unknown:
-            raise ValueError(f"--gaits: no gait {', '.join(map(repr, unknown))} in Appendix A; its gaits are "
-                             f"{', '.join(known)}")
+    from ..studies.semiquad import appendix_a_id, appendix_a_study
+    for g in args.gaits or []:                  # the thesis's ids or the library's names, checked before any run
+        try:
+            appendix_a_id(g)
+        except ValueError as exc:
+            raise ValueError(f"--gaits: {exc}") from None
     t0 = time.perf_counter()
     rows = appendix_a_study(tuple(args.touchdown), ids=args.gaits)
     wall = time.perf_counter() - t0
@@ -264,7 +263,8 @@ def register(sub):
                    default=["velocity_preserving", "inelastic"],
                    help="impact laws of the touchdowns (default both; --touchdown is the former name)")
     p.add_argument("--gaits", nargs="+", default=None, metavar="ID",
-                   help="only these gaits of Appendix A, e.g. 2-velocity-long (default all 18)")
+                   help="only these gaits of Appendix A, e.g. 2-velocity-long or, in the library's names, "
+                        "2-speed-long (default all 18)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_appendix_a)
 

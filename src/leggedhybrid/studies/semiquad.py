@@ -356,6 +356,23 @@ def _table_gait(robot, g, touchdown, corrections=True):
     return P, sol, v
 
 
+def appendix_a_id(name: str, data=None) -> str:
+    """The Appendix A id of ``name``: the thesis's own (``2-velocity-small``) or the library's spelling of the same
+    gait (``2-speed-short``: the speed objective is the thesis's "velocity", the short step its "small");
+    a ValueError naming the valid ids otherwise."""
+    data = data or load_appendix_a()
+    known = [g["id"] for g in data["gaits"]]
+    parts = str(name).split("-")
+    if len(parts) == 3:
+        parts[1] = {"speed": "velocity"}.get(parts[1], parts[1])
+        parts[2] = {"short": "small"}.get(parts[2], parts[2])
+    thesis = "-".join(parts)
+    if thesis not in known:
+        raise ValueError(f"no Appendix A gait {name!r}; the ids are {known} (the library's names, e.g. "
+                         f"2-speed-short, are accepted too)")
+    return thesis
+
+
 def appendix_a_study(touchdowns=("velocity_preserving", "inelastic"), ids=None, corrections: bool = True) -> list:
     """Every gait of Appendix A under each touchdown model (rows of :class:`AppendixARow`).
 
@@ -363,6 +380,8 @@ def appendix_a_study(touchdowns=("velocity_preserving", "inelastic"), ids=None, 
     is run with the corrected value given there (e.g. theta_dot0 of 3rd-order energy Small).
     """
     data = load_appendix_a()
+    if ids is not None:
+        ids = {appendix_a_id(i, data) for i in ids}       # unknown names fail here, before any gait runs
     robot = _robot()
     rows = []
     for g in data["gaits"]:
