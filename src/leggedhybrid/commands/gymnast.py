@@ -243,10 +243,10 @@ def cmd_switch(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
     from ..studies import gymnast_switch as gs
-    for A, w in args.schedule:                         # every gait known before any work or output
-        if (round(A, 10), round(w, 10)) not in gs.FEASIBLE_GAITS:
-            raise ValueError(f"--schedule: ({A:g}, {w:g}) is not a known feasible gait of our model; "
-                             f"known: {sorted(gs.FEASIBLE_GAITS)}")
+    try:                                               # every gait known before any work or output
+        gs.check_schedule(args.schedule)
+    except ValueError as exc:
+        raise ValueError(f"--{exc}") from None
     if not args.extra > 0:
         raise ValueError(f"--extra must be a positive time in seconds, got {args.extra}")
     out = output_folder(args.out)

@@ -148,6 +148,17 @@ class ContactGeometry:
         return True if hook is None else bool(hook(t, x))
 
 
+def run_end(events, new, stop, max_events: int, t: float):
+    """``(status, message)`` when a run ends after its ``new`` events (the callback ``stop(event)`` accepted one,
+    or ``max_events`` events are recorded), else None: the stopping rule every contact model shares."""
+    hit = [e for e in new if stop is not None and stop(e)]
+    if hit:
+        return "stopped", f"stopped after the {hit[0].kind} of {hit[0].point} at t={t:.6g}"
+    if len(events) >= max_events:
+        return "max_events", f"{len(events)} contact events by t={t:.6g} (max_events={max_events})"
+    return None
+
+
 def controller_switches(controller) -> list:
     """The switches of a controller with phases of its own (e.g. a gait's virtual constraints):
     ``controller.switches()`` -> [(g(t, x), direction), ...] for its current phase, and

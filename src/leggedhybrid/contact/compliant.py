@@ -41,7 +41,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .common import (ContactEvent, ContactGeometry, ContactRun, check_mu, check_positive, check_span, check_state,
-                     controller_switches, robot_options)
+                     controller_switches, robot_options, run_end)
 
 __all__ = ["CompliantGround", "simulate_compliant"]
 
@@ -578,11 +578,9 @@ def simulate_compliant(robot, x0, t_span, ground: CompliantGround, *, controller
         if kind == "fall":
             status, message = "fell", f"{point} reached the ground at t={t:.6g}"
             break
-        if stop is not None and stop(ev):
-            status, message = "stopped", f"stopped after the {kind} of {point} at t={t:.6g}"
-            break
-        if len(events) >= max_events:
-            status, message = "max_events", f"{len(events)} contact events by t={t:.6g} (max_events={max_events})"
+        end = run_end(events, [ev], stop, max_events, t)
+        if end is not None:
+            status, message = end
             break
     wall = time.perf_counter() - wall
     t_all = np.concatenate(T)

@@ -39,7 +39,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .common import (ContactEvent, ContactGeometry, RunViews, check_mu, check_positive, check_span, check_state,
-                     controller_switches, robot_options)
+                     controller_switches, robot_options, run_end)
 from .lcp import friction_lcp
 
 __all__ = ["EventLCP", "EventRun", "LCPRecord", "simulate_event_lcp"]
@@ -378,12 +378,9 @@ def simulate_event_lcp(robot, x0, t_span, model: EventLCP, *, controller=None, c
             active, slide = new_active, new_slide
             T.append(np.array([t]))
             X.append(x[None, :])
-        hit_stop = [e for e in events[n_before:] if stop is not None and stop(e)]
-        if hit_stop:
-            status, message = "stopped", f"stopped after the {hit_stop[0].kind} of {hit_stop[0].point} at t={t:.6g}"
-            break
-        if len(events) >= max_events:
-            status, message = "max_events", f"{len(events)} events by t={t:.6g} (max_events={max_events})"
+        end = run_end(events, events[n_before:], stop, max_events, t)
+        if end is not None:
+            status, message = end
             break
     wall = time.perf_counter() - wall
     return EventRun(model="event-lcp", status=status, message=message, t=np.concatenate(T), x=np.vstack(X),

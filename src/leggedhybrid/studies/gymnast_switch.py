@@ -26,10 +26,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import io
-from .gymnast import KD, KP, SECTION, SEQUENCE_OTHER, GymnastWalking, check_inputs
+from .gymnast import KD, KP, SECTION, SEQUENCE, SEQUENCE_OTHER, GymnastWalking, check_inputs
 
 __all__ = ["SwitchingReference", "switch_schedule", "GymnastSwitchRun", "simulate_switching", "THESIS_SCHEDULE",
-           "FEASIBLE_GAITS", "SCHEDULE", "feasible_plan", "switching_study"]
+           "FEASIBLE_GAITS", "SCHEDULE", "check_schedule", "feasible_plan", "switching_study"]
 
 #: the gaits of Fig. 4.15 after the start: (A, omega) of S1, S2, S3 (B = 0.4)
 THESIS_SCHEDULE = ((0.64, 1.9), (0.72, 3.0), (0.92, 3.8))
@@ -210,7 +210,6 @@ def _check_run(run: GymnastSwitchRun, traj, robot, ctrl, friction: float, sample
     """The physical checks of :class:`GymnastSwitchRun` along every segment of ``traj`` (``samples`` points
     per second, and both ends): ground reaction by Newton-Euler (2.23) under the controller's torques, and
     every impact impulse (2.19) inside the cone too."""
-    from .gymnast import SEQUENCE
     planned = set(SEQUENCE) | set(SEQUENCE_OTHER)
     run.unplanned_events = [f"{ev.transition} at t={ev.t:.4f}" for ev in traj.events if ev.transition not in planned]
     run.events_as_planned = not run.unplanned_events and bool(traj.events)
@@ -251,19 +250,27 @@ def feasible_plan(A: float, omega: float, B: float = 0.4, **params):
     return pl
 
 
+def check_schedule(schedule) -> list:
+    """``schedule`` as a list of (A, omega), every gait one of :data:`FEASIBLE_GAITS` and at least two of them;
+    a ValueError naming the known gaits otherwise (checked before any plan is solved)."""
+    gaits = [tuple(map(float, g)) for g in schedule]
+    if len(gaits) < 2:
+        raise ValueError(f"schedule must hold at least two gaits (A, omega), got {len(gaits)}")
+    for A, w in gaits:
+        if (round(A, 10), round(w, 10)) not in FEASIBLE_GAITS:
+            raise ValueError(f"schedule: ({A:g}, {w:g}) is not a known feasible gait of our model; "
+                             f"known: {sorted(FEASIBLE_GAITS)}")
+    return gaits
+
+
 def switching_study(schedule=SCHEDULE, *, extra: float = 16.0, tol: float = 1e-3, half_periods=None,
                     **params) -> GymnastSwitchRun:
     """Fig. 4.15 for our model: plan every gait of ``schedule`` (:func:`feasible_plan`, checked before the run
     starts), switch with the thesis's rule and times (:func:`switch_schedule`) and simulate ``extra`` seconds
     after the last switch."""
-    gaits = [tuple(map(float, g)) for g in schedule]
-    if len(gaits) < 2:
-        raise ValueError(f"schedule must hold at least two gaits (A, omega), got {len(gaits)}")
+    gaits = check_schedule(schedule)                  # all inputs known before any Newton solve
     if not (np.isfinite(extra) and extra > 0):
         raise ValueError(f"extra must be a positive time in seconds, got {extra!r}")
-    for A, w in gaits:                               # all inputs known before any Newton solve
-        if (round(A, 10), round(w, 10)) not in FEASIBLE_GAITS:
-            raise ValueError(f"schedule: ({A:g}, {w:g}) is not a known feasible gait; known: {sorted(FEASIBLE_GAITS)}")
     plans = {g: feasible_plan(*g, **params) for g in dict.fromkeys(gaits)}
     times = switch_schedule(gaits, 0.0, half_periods)
     return simulate_switching([plans[g] for g in gaits], times, extra=extra, tol=tol, **params)

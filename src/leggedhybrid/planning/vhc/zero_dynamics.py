@@ -100,22 +100,10 @@ class _Series:
     def x(self, theta):
         return (2 * np.asarray(theta) - (self.a + self.b)) / (self.b - self.a)
 
-    def _T(self, x):
-        """T_k(x), remembered for the last x: a phase's Z, theta'', torques and constraints are
-        evaluated on the same grid one after another."""
-        x = np.atleast_1d(x)
-        key = (x.tobytes(), self.c.shape[0])
-        last = getattr(self, "_last_T", None)
-        if last is not None and last[0] == key:
-            return last[1]
-        T = _chebT(x, self.c.shape[0])
-        self._last_T = (key, T)
-        return T
-
     def __call__(self, theta):
         """Values; for vector series the components lead: (m,) or (m, N)."""
         x = self.x(theta)
-        T = _chebT(np.atleast_1d(x), self.c.shape[0]) if baseline.active() else self._T(x)   # (N, K)
+        T = _chebT(np.atleast_1d(x), self.c.shape[0])   # (N, K), kept by its points (_chebT)
         c = self.c
         if baseline.active():
             v = np.tensordot(c, T, axes=(0, 1))
